@@ -1,0 +1,8 @@
+configure_file(version.hpp.in "${CMAKE_BINARY_DIR}/generated/footfall/version.hpp" @ONLY)
+file(GLOB app_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+add_executable(footfall_cli ${app_sources})
+set_target_properties(footfall_cli PROPERTIES OUTPUT_NAME footfall RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+target_include_directories(footfall_cli PRIVATE "${CMAKE_BINARY_DIR}/generated" "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(footfall_cli PRIVATE footfall CLI11::CLI11)
+footfall_set_warnings(footfall_cli)
+install(TARGETS footfall_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

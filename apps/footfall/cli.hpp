@@ -1,0 +1,25 @@
+#pragma once
+// Shared plumbing of the footfall CLI. Each command file registers a subcommand whose callback
+// only stores the action to run; main() runs it after parsing so that every error path goes
+// through one place (exit codes: 0 ok, 1 runtime error, 2 usage/config/input error).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "footfall/footfall_config.hpp"
+
+namespace footfall::cli {
+
+struct Context {
+  std::function<int()> action;  ///< set by the chosen subcommand
+};
+
+/// --robot, --config (repeatable) and --set (repeatable) on a subcommand.
+void addConfigOptions(CLI::App& command, ConfigSources& sources);
+
+void registerConfigCommands(CLI::App& app, Context& context);
+
+}  // namespace footfall::cli

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <string>
+
+#include "footfall/core/config.hpp"
+
+namespace footfall::stereo {
+
+/// Stereo matching and filtering (DESIGN.md §1, paper Sect. III-A).
+struct StereoConfig {
+  std::string matcher = "sgbm";          ///< OpenCV StereoSGBM or StereoBM
+  std::string sgbm_mode = "sgbm_3way";   ///< OpenCV SGBM variant
+  int min_disparity_px = 0;
+  int num_disparities_px = 64;           ///< search range; multiple of 16
+  int block_size_px = 5;                 ///< odd
+  int p1 = 0;                            ///< SGM small-change penalty; 0 = 8 * block_size^2
+  int p2 = 0;                            ///< SGM large-change penalty; 0 = 32 * block_size^2
+  int uniqueness_ratio_pct = 10;
+  int disp12_max_diff_px = 1;            ///< left-right check; < 0 disables it
+  int pre_filter_cap = 63;
+  /// Speckle pre-filter: connected components smaller than this are removed; 0 = scale with
+  /// image area (the paper removed components below thousands of pixels at 1 MP).
+  int speckle_min_area_px = 0;
+  double speckle_max_diff_px = 1.0;      ///< neighbours closer than this in disparity connect
+  double disparity_sigma_px = 0.25;      ///< matching noise used in sigma_z = z^2 sigma_d / (f B)
+  double min_depth_m = 0.3;
+  double max_depth_m = 5.0;
+
+  void visitFields(ConfigVisitor& v);
+  void validate() const;
+};
+
+}  // namespace footfall::stereo

@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module folder: tests/<module>/*.cpp -> test_<module>.
+# Folders other than modules (cli) follow the same rule. Each test is labelled with its
+# folder and named <folder>.<Suite>.<Test>; the ASan run skips the labels browser and slow.
+function(footfall_add_test_folder folder)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp")
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${folder} ${sources})
+  target_include_directories(test_${folder} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_link_libraries(test_${folder} PRIVATE footfall GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${folder} PRIVATE
+    FOOTFALL_TEST_DATA_DIR="${FOOTFALL_DATA_DIR}"
+    FOOTFALL_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    FOOTFALL_CLI_PATH="$<TARGET_FILE:footfall_cli>")
+  footfall_set_warnings(test_${folder})
+  add_dependencies(test_${folder} footfall_cli)
+  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${folder}." PROPERTIES LABELS ${folder})
+endfunction()
+
+file(GLOB test_folders LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(folder IN LISTS test_folders)
+  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${folder}" AND NOT folder STREQUAL "common")
+    footfall_add_test_folder(${folder})
+  endif()
+endforeach()
