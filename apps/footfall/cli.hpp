@@ -20,6 +20,11 @@ struct Context {
 /// --robot, --config (repeatable) and --set (repeatable) on a subcommand.
 void addConfigOptions(CLI::App& command, ConfigSources& sources);
 
+/// The group subcommand `name` (e.g. "bench", "eval"), created on first use, so that several
+/// command files can each add their own subcommand under one group.
+CLI::App& commandGroup(CLI::App& app, const std::string& name, const std::string& description);
+
+// One register function per command file (command_<name>.cpp), called in order by main().
 void registerConfigCommands(CLI::App& app, Context& context);
 
 }  // namespace footfall::cli

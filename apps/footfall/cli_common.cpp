@@ -11,4 +11,12 @@ void addConfigOptions(CLI::App& command, ConfigSources& sources) {
       ->type_name("KEY=VALUE");
 }
 
+CLI::App& commandGroup(CLI::App& app, const std::string& name, const std::string& description) {
+  for (CLI::App* existing : app.get_subcommands({}))
+    if (existing->get_name() == name) return *existing;
+  CLI::App* group = app.add_subcommand(name, description);
+  group->require_subcommand(1);
+  return *group;
+}
+
 }  // namespace footfall::cli
