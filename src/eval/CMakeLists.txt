@@ -1,0 +1,1 @@
+footfall_add_module(eval DEPENDS core)
