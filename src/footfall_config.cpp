@@ -23,6 +23,7 @@ void Config::visitFields(ConfigVisitor& v) {
   v.section("fusion", fusion, "volumetric fusion");
   v.section("terrain", terrain, "terrain segmentation");
   v.section("planning", planning, "footstep planning");
+  v.section("autonomy", autonomy, "continuous walking loop");
 }
 
 void Config::validate() const {
@@ -32,6 +33,7 @@ void Config::validate() const {
   fusion.validate();
   terrain.validate();
   planning.validate();
+  autonomy.validate();
 }
 
 std::filesystem::path configDirectory() {

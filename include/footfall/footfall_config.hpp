@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "footfall/autonomy/config.hpp"
 #include "footfall/core/robot.hpp"
 #include "footfall/fusion/config.hpp"
 #include "footfall/planning/config.hpp"
@@ -22,6 +23,7 @@ struct Config {
   fusion::FusionConfig fusion;
   terrain::TerrainConfig terrain;
   planning::PlanningConfig planning;
+  autonomy::AutonomyConfig autonomy;
 
   void visitFields(ConfigVisitor& v);
   /// Checks every section; throws Error(Config) naming the offending key.

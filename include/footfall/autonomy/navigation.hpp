@@ -1,0 +1,29 @@
+#pragma once
+// Navigation goal and end-of-course detection (paper Sect. II-A: the goal is placed 1 m beyond
+// the farthest region seen, along the direction of travel).
+
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "footfall/autonomy/interfaces.hpp"
+
+namespace footfall::autonomy {
+
+/// Farthest extent of any region along `heading_rad` (projection of polygon vertices, or of
+/// the half-space polygon when no display polygon is stored); nullopt for an empty set.
+std::optional<double> farthestRegionExtent(const RegionSet& regions, double heading_rad);
+
+/// Goal (x, y, yaw): `beyond_m` past the farthest region along the heading, laterally on the
+/// line through the stance midpoint; nullopt when there are no regions.
+std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Stance& stance, double heading_rad,
+                                              double beyond_m);
+
+/// True if some region reaches more than `margin_m` past the leading foot along the heading,
+/// i.e. there is still terrain ahead to walk onto.
+bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading_rad, double margin_m);
+
+/// Stance after the swing foot lands on `target` (Algorithm 1's predicted configuration).
+Stance predictStance(const Stance& current, const Footstep& target);
+
+}  // namespace footfall::autonomy

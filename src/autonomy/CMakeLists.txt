@@ -1,0 +1,1 @@
+footfall_add_module(autonomy DEPENDS core fusion terrain planning)

@@ -1,0 +1,32 @@
+#include "footfall/autonomy/config.hpp"
+
+#include <cmath>
+
+#include "footfall/core/error.hpp"
+
+namespace footfall::autonomy {
+
+void AutonomyConfig::visitFields(ConfigVisitor& v) {
+  v.field("plan_steps", plan_steps, "footsteps per plan");
+  v.field("goal_beyond_farthest_region_m", goal_beyond_farthest_region_m, "navigation goal past the farthest region");
+  v.field("heading_rad", heading_rad, "direction of travel in the humanoid frame");
+  v.field("region_ahead_margin_m", region_ahead_margin_m, "a region is ahead if it reaches this far past the leading foot");
+  v.field("goal_tolerance_m", goal_tolerance_m, "halt this close to a user goal");
+  v.field("max_sim_time_s", max_sim_time_s, "simulated time limit of a walk");
+  v.field("max_steps", max_steps, "executed step limit of a walk");
+  v.field("max_consecutive_failed_plans", max_consecutive_failed_plans, "failed replans while standing before giving up");
+  v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
+}
+
+void AutonomyConfig::validate() const {
+  if (plan_steps < 1 || plan_steps > 40) fail(ErrorCategory::Config, "autonomy.plan_steps must be in [1, 40], got {}", plan_steps);
+  if (!(goal_beyond_farthest_region_m >= 0)) fail(ErrorCategory::Config, "autonomy.goal_beyond_farthest_region_m must be >= 0");
+  if (!std::isfinite(heading_rad)) fail(ErrorCategory::Config, "autonomy.heading_rad must be finite");
+  if (!(region_ahead_margin_m >= 0)) fail(ErrorCategory::Config, "autonomy.region_ahead_margin_m must be >= 0");
+  if (!(goal_tolerance_m > 0)) fail(ErrorCategory::Config, "autonomy.goal_tolerance_m must be positive");
+  if (!(max_sim_time_s > 0)) fail(ErrorCategory::Config, "autonomy.max_sim_time_s must be positive");
+  if (max_steps < 1) fail(ErrorCategory::Config, "autonomy.max_steps must be >= 1");
+  if (max_consecutive_failed_plans < 1) fail(ErrorCategory::Config, "autonomy.max_consecutive_failed_plans must be >= 1");
+}
+
+}  // namespace footfall::autonomy

@@ -1,0 +1,64 @@
+#include "footfall/autonomy/navigation.hpp"
+
+#include "footfall/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace footfall::autonomy {
+namespace {
+
+Eigen::Vector2d direction(double heading_rad) { return {std::cos(heading_rad), std::sin(heading_rad)}; }
+
+std::vector<Eigen::Vector2d> regionOutline(const SafeRegion& r) {
+  if (!r.polygon.empty()) return r.polygon.vertices();
+  // Fall back to the xy slice of the (x, y, yaw) half-spaces at the middle of the yaw range.
+  const double yaw = 0.5 * (r.yaw_min_rad + r.yaw_max_rad);
+  Halfspaces2 h;
+  h.A = r.A.leftCols<2>();
+  h.b = r.b - r.A.col(2) * yaw;
+  try {
+    return ConvexPolygon2::fromHalfspaces(h).vertices();
+  } catch (const Error&) {
+    return {};
+  }
+}
+
+}  // namespace
+
+std::optional<double> farthestRegionExtent(const RegionSet& regions, double heading_rad) {
+  const Eigen::Vector2d d = direction(heading_rad);
+  std::optional<double> best;
+  for (const auto& r : regions.regions)
+    for (const auto& v : regionOutline(r)) {
+      const double s = d.dot(v);
+      if (!best || s > *best) best = s;
+    }
+  return best;
+}
+
+std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Stance& stance, double heading_rad,
+                                              double beyond_m) {
+  const auto extent = farthestRegionExtent(regions, heading_rad);
+  if (!extent) return std::nullopt;
+  const Eigen::Vector2d d = direction(heading_rad);
+  const Eigen::Vector2d mid = stance.midpoint().head<2>();
+  const Eigen::Vector2d goal = mid + (*extent + beyond_m - d.dot(mid)) * d;
+  return Eigen::Vector3d(goal.x(), goal.y(), heading_rad);
+}
+
+bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading_rad, double margin_m) {
+  const auto extent = farthestRegionExtent(regions, heading_rad);
+  if (!extent) return false;
+  const Eigen::Vector2d d = direction(heading_rad);
+  const double lead = std::max(d.dot(stance.left.position.head<2>()), d.dot(stance.right.position.head<2>()));
+  return *extent > lead + margin_m;
+}
+
+Stance predictStance(const Stance& current, const Footstep& target) {
+  Stance next = current;
+  next.foot(target.side) = target;
+  return next;
+}
+
+}  // namespace footfall::autonomy

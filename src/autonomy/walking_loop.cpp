@@ -1,0 +1,329 @@
+#include "footfall/autonomy/walking_loop.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include "footfall/autonomy/navigation.hpp"
+#include "footfall/core/error.hpp"
+#include "footfall/core/log.hpp"
+
+namespace footfall::autonomy {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Runs Perception::advanceTo on its own thread. In simulated-clock mode the loop sets a target
+// time and may wait until it is reached; in realtime mode the target follows the wall clock.
+class PerceptionWorker {
+ public:
+  PerceptionWorker(Perception& perception, bool realtime, Clock::time_point wall_start)
+      : perception_(perception), realtime_(realtime), wall_start_(wall_start), thread_([this] { run(); }) {}
+
+  ~PerceptionWorker() { stop(); }
+
+  void advanceTo(double t_s) {
+    {
+      std::lock_guard lock(mutex_);
+      target_s_ = std::max(target_s_, t_s);
+    }
+    cv_.notify_all();
+  }
+
+  /// Blocks until every frame up to t_s has been consumed (simulated clock only).
+  void waitUntil(double t_s) {
+    advanceTo(t_s);
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [&] { return reached_s_ >= t_s || error_ || stopping_; });
+    rethrowIfFailed(lock);
+  }
+
+  void stop() {
+    {
+      std::lock_guard lock(mutex_);
+      if (stopping_) return;
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+
+  void rethrowIfFailed() {
+    std::unique_lock lock(mutex_);
+    rethrowIfFailed(lock);
+  }
+
+ private:
+  void rethrowIfFailed(std::unique_lock<std::mutex>&) {
+    if (error_) {
+      auto e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+  }
+
+  void run() {
+    try {
+      while (true) {
+        double target = 0.0;
+        {
+          std::unique_lock lock(mutex_);
+          if (realtime_) {
+            cv_.wait_for(lock, std::chrono::milliseconds(5), [&] { return stopping_; });
+            if (stopping_) return;
+            target = std::chrono::duration<double>(Clock::now() - wall_start_).count();
+          } else {
+            cv_.wait(lock, [&] { return stopping_ || target_s_ > reached_s_; });
+            if (stopping_) return;
+            target = target_s_;
+          }
+        }
+        perception_.advanceTo(target);
+        {
+          std::lock_guard lock(mutex_);
+          reached_s_ = std::max(reached_s_, target);
+        }
+        cv_.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard lock(mutex_);
+      error_ = std::current_exception();
+      cv_.notify_all();
+    }
+  }
+
+  Perception& perception_;
+  bool realtime_;
+  Clock::time_point wall_start_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  double target_s_ = -1.0;
+  double reached_s_ = -1.0;
+  bool stopping_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  // last: starts after the members it uses exist
+};
+
+// One replanning: Algorithm 1's body after the stance prediction. Runs on the planning thread.
+ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> map, const Stance& predicted, Side first_swing,
+                   const FootstepPlan* previous, const WalkOptions& options, Profiler& profiler, Clock::time_point start) {
+  ReplanEvent ev;
+  ev.predicted_stance = predicted;
+  ev.first_swing = first_swing;
+  if (!map) {
+    ev.validation.reason = "no terrain observed yet";
+    ev.latency_ms = msSince(start);
+    return ev;
+  }
+  {
+    ScopedTimer t(profiler, "segment");
+    ev.regions = std::make_shared<const RegionSet>(stages.segment(*map));
+  }
+  const auto& cfg = options.autonomy;
+  ev.end_of_course = !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
+  if (options.user_goal) {
+    ev.goal = options.user_goal;
+    if ((predicted.midpoint().head<2>() - options.user_goal->head<2>()).norm() < cfg.goal_tolerance_m) ev.end_of_course = true;
+  } else {
+    ev.goal = navigationGoal(*ev.regions, predicted, cfg.heading_rad, cfg.goal_beyond_farthest_region_m);
+  }
+  if (ev.end_of_course || !ev.goal) {
+    ev.validation.reason = ev.goal ? "no region ahead" : "no regions";
+    ev.end_of_course = true;
+    ev.latency_ms = msSince(start);
+    return ev;
+  }
+  PlanRequest request;
+  request.stance = predicted;
+  request.first_swing = first_swing;
+  request.regions = ev.regions;
+  request.goal = *ev.goal;
+  request.max_steps = cfg.plan_steps;
+  request.previous = previous;
+  {
+    ScopedTimer t(profiler, "plan");
+    ev.outcome = stages.plan(request);
+  }
+  if (!ev.outcome.ok) {
+    ev.validation.reason = "planner: " + ev.outcome.status;
+  } else if (ev.outcome.plan.steps.empty()) {
+    ev.validation.reason = "planner returned no steps";
+  } else if (ev.outcome.plan.steps.front().side != first_swing) {
+    ev.validation.reason = "plan starts with the wrong foot";
+  } else {
+    ScopedTimer t(profiler, "validate");
+    ev.validation = stages.validate(request, ev.outcome.plan);
+  }
+  ev.latency_ms = msSince(start);
+  profiler.record("replan", ev.latency_ms);
+  return ev;
+}
+
+}  // namespace
+
+WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages& stages, const WalkOptions& options) {
+  options.autonomy.validate();
+  options.gait.validate();
+  if (!stages.segment || !stages.plan || !stages.validate)
+    fail(ErrorCategory::Internal, "walking loop: segment, plan and validate stages must all be set");
+
+  const auto& cfg = options.autonomy;
+  const double swing_s = options.gait.swing_duration_s;
+  const double support_s = options.gait.double_support_duration_s;
+  const Clock::time_point wall_start = Clock::now();
+  WalkResult result;
+  PerceptionWorker worker(perception, cfg.realtime, wall_start);
+
+  auto waitForPerception = [&](double t_s) {
+    if (cfg.realtime) {
+      std::this_thread::sleep_until(wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_s)));
+      worker.rethrowIfFailed();
+    } else {
+      worker.waitUntil(t_s);
+    }
+  };
+  auto takeSnapshot = [&] {
+    ScopedTimer t(*result.profiler, "snapshot");
+    return perception.snapshot();
+  };
+
+  std::deque<Footstep> queue;
+  FootstepPlan queued_plan;
+  bool end_of_course = false;
+  int failures_standing = 0;
+  bool stopped = false;  // standing after having walked, waiting for a plan
+  std::vector<std::future<ReplanEvent>> late_plans;  // finished (and discarded) before returning
+  Side next_swing = options.first_swing;
+  double t = 0.0;
+
+  auto accept = [&](ReplanEvent& ev) {
+    if (ev.end_of_course) end_of_course = true;
+    ev.accepted = !ev.late && ev.validation.valid && !ev.end_of_course;
+    if (ev.accepted) {
+      queued_plan = ev.outcome.plan;
+      queue.assign(queued_plan.steps.begin(), queued_plan.steps.end());
+    } else if (!ev.end_of_course) {
+      ++result.rejected_plans;
+    }
+    if (ev.regions) result.final_regions = ev.regions;
+  };
+
+  try {
+    while (true) {
+      if (static_cast<int>(result.steps.size()) >= cfg.max_steps) {
+        result.halt_reason = fmt::format("step limit ({}) reached", cfg.max_steps);
+        break;
+      }
+      if (t > cfg.max_sim_time_s) {
+        result.halt_reason = fmt::format("time limit ({} s) reached", cfg.max_sim_time_s);
+        break;
+      }
+
+      if (queue.empty()) {
+        if (end_of_course) {
+          result.reached_end = true;
+          result.halt_reason = options.user_goal ? "goal reached" : "end of course: no region ahead";
+          break;
+        }
+        // Both feet down and nothing queued: plan while standing. At the start this is the
+        // first plan; later it is a stop (the robot waits for a plan).
+        if (!result.steps.empty() && !stopped) {
+          ++result.stops;
+          stopped = true;
+        }
+        if (failures_standing >= cfg.max_consecutive_failed_plans) {
+          result.halt_reason = fmt::format("stuck: {} consecutive plans failed while standing (last: {})", failures_standing,
+                                           result.replans.empty() ? "" : result.replans.back().validation.reason);
+          break;
+        }
+        waitForPerception(t);
+        const Clock::time_point start = Clock::now();
+        ReplanEvent ev = replan(stages, takeSnapshot(), robot.stanceEstimate(), next_swing, nullptr, options, *result.profiler, start);
+        ev.time_s = t;
+        ev.executed_steps = static_cast<int>(result.steps.size());
+        ev.while_standing = true;
+        accept(ev);
+        // Waiting for the first observation is not a planning failure (the time limit bounds it).
+        if (ev.accepted || ev.end_of_course) failures_standing = 0;
+        else if (ev.regions) ++failures_standing;
+        result.replans.push_back(std::move(ev));
+        if (queue.empty() && !end_of_course) t += support_s;  // wait, let perception see more
+        continue;
+      }
+
+      // Liftoff of the next queued step.
+      const Footstep step = queue.front();
+      queue.pop_front();
+      robot.beginStep(step, t);
+      const Stance predicted = predictStance(robot.stanceEstimate(), step);
+      waitForPerception(t);
+      const Clock::time_point liftoff_wall = Clock::now();
+      auto snapshot = takeSnapshot();
+      const FootstepPlan previous = queued_plan;
+      auto pending = std::async(std::launch::async, [&, snapshot, predicted, previous, side = opposite(step.side)] {
+        return replan(stages, snapshot, predicted, side, &previous, options, *result.profiler, liftoff_wall);
+      });
+      const double t_land = t + swing_s;
+      worker.advanceTo(t_land);  // perception keeps running while planning
+
+      ReplanEvent ev;
+      if (cfg.realtime) {
+        const auto deadline = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t_land));
+        if (pending.wait_until(deadline) != std::future_status::ready) {
+          // Not ready at touchdown: keep walking on the queue; the plan is dropped.
+          ev.predicted_stance = predicted;
+          ev.first_swing = opposite(step.side);
+          ev.late = true;
+          ev.validation.reason = "late: not ready at touchdown";
+          ev.latency_ms = msSince(liftoff_wall);
+          ++result.late_plans;
+          late_plans.push_back(std::move(pending));
+        } else {
+          ev = pending.get();
+        }
+      } else {
+        ev = pending.get();
+        waitForPerception(t_land);
+      }
+      ev.time_s = t;
+      ev.executed_steps = static_cast<int>(result.steps.size());
+      result.latency_ms.push_back(ev.latency_ms);
+
+      StepOutcome outcome = robot.completeStep(t_land);
+      if (!outcome.safe) ++result.unsafe_steps;
+      result.steps.push_back(outcome);
+      if (options.on_step) options.on_step(outcome, static_cast<int>(result.steps.size()));
+      next_swing = opposite(step.side);
+      accept(ev);
+      result.replans.push_back(std::move(ev));
+      failures_standing = 0;
+      stopped = false;
+      t = t_land + support_s;
+      if (outcome.fell) {
+        result.fell = true;
+        result.halt_reason = "fell: " + outcome.note;
+        break;
+      }
+    }
+    for (auto& f : late_plans) f.wait();
+    waitForPerception(t);
+    result.final_map = perception.snapshot();
+  } catch (...) {
+    for (auto& f : late_plans) f.wait();
+    worker.stop();
+    throw;
+  }
+  worker.stop();
+  result.sim_time_s = t;
+  result.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace footfall::autonomy

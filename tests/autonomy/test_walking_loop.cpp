@@ -1,0 +1,316 @@
+// The walking loop against a small fake world: a row of flat platforms, a robot that lands
+// exactly where told, a perception that "sees" the platforms once frames have arrived, and a
+// simple forward-stepping planner. The point is the loop's behaviour (Algorithm 1), not the
+// quality of these stand-ins.
+
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "footfall/autonomy/navigation.hpp"
+#include "footfall/autonomy/walking_loop.hpp"
+#include "footfall/core/error.hpp"
+
+using namespace footfall;
+using namespace footfall::autonomy;
+
+namespace {
+
+SafeRegion boxRegion(int id, double x0, double x1, double y0, double y1, double z) {
+  SafeRegion r;
+  r.id = id;
+  r.plane = Plane::fromSlope(0, 0, z);
+  r.polygon = ConvexPolygon2::fromVertices({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}});
+  r.A.resize(6, 3);
+  r.A << 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1;
+  r.b.resize(6);
+  r.b << x1, -x0, y1, -y0, 0.4, 0.4;
+  r.yaw_min_rad = -0.4;
+  r.yaw_max_rad = 0.4;
+  r.area_m2 = r.polygon.area();
+  return r;
+}
+
+// A 3 m walkway ending at x = 3.
+RegionSet walkway() {
+  RegionSet set;
+  set.regions.push_back(boxRegion(0, -0.5, 3.0, -0.4, 0.4, 0.0));
+  return set;
+}
+
+Footstep foot(Side side, double x, double y) {
+  Footstep f;
+  f.side = side;
+  f.position = {x, y, 0.0};
+  return f;
+}
+
+class ExactRobot : public Robot {
+ public:
+  ExactRobot() {
+    stance_.left = foot(Side::Left, 0, 0.13);
+    stance_.right = foot(Side::Right, 0, -0.13);
+  }
+  Stance stanceEstimate() const override { return stance_; }
+  void beginStep(const Footstep& target, double t_s) override {
+    ASSERT_FALSE(in_swing_) << "two feet in the air";
+    in_swing_ = true;
+    target_ = target;
+    liftoffs.push_back(t_s);
+  }
+  StepOutcome completeStep(double) override {
+    in_swing_ = false;
+    stance_.foot(target_.side) = target_;
+    StepOutcome o;
+    o.target = o.landed = target_;
+    o.safe = std::abs(target_.position.y()) < 0.4 && target_.position.x() < 3.0;
+    return o;
+  }
+  std::vector<double> liftoffs;
+
+ private:
+  Stance stance_;
+  Footstep target_;
+  bool in_swing_ = false;
+};
+
+// Sees the walkway once the first frame (t = 0.1 s) has been consumed.
+class FakePerception : public Perception {
+ public:
+  explicit FakePerception(double first_frame_s = 0.1, bool throw_at_2s = false)
+      : first_frame_s_(first_frame_s), throw_at_2s_(throw_at_2s) {}
+  void advanceTo(double t_s) override {
+    if (throw_at_2s_ && t_s > 2.0) fail(ErrorCategory::Numeric, "fusion diverged");
+    t_ = std::max(t_.load(), t_s);
+    frames_ += 1;
+  }
+  double currentTime() const override { return t_; }
+  std::shared_ptr<const Heightmap> snapshot() override {
+    if (t_ < first_frame_s_) return nullptr;
+    auto map = std::make_shared<Heightmap>(Heightmap::allocate(GridGeometry::covering(-0.5, 3.0, -0.5, 0.5, 0.1)));
+    map->height.setZero();
+    return map;
+  }
+  std::atomic<int> frames_{0};
+
+ private:
+  double first_frame_s_;
+  bool throw_at_2s_;
+  std::atomic<double> t_{-1.0};
+};
+
+// Greedy stepping planner: alternate feet, advance 0.25 m per step towards the goal, stay
+// inside the regions.
+PlanOutcome greedyPlan(const PlanRequest& req) {
+  PlanOutcome out;
+  Stance s = req.stance;
+  Side side = req.first_swing;
+  for (int i = 0; i < req.max_steps; ++i) {
+    const Footstep& other = s.foot(opposite(side));
+    double x = std::min(other.position.x() + 0.25, req.goal.x());
+    double x_max = -1e9;
+    for (const auto& r : req.regions->regions) x_max = std::max(x_max, r.polygon.vertices()[1].x());
+    x = std::min(x, x_max - 0.02);
+    if (x <= s.foot(side).position.x() + 1e-6 && x <= other.position.x() + 1e-6) break;
+    Footstep f = foot(side, x, side == Side::Left ? 0.13 : -0.13);
+    out.plan.steps.push_back(f);
+    s.foot(side) = f;
+    side = opposite(side);
+  }
+  out.ok = !out.plan.steps.empty();
+  out.status = out.ok ? "optimal" : "infeasible: nothing to gain";
+  return out;
+}
+
+ValidationOutcome checkInRegions(const PlanRequest& req, const FootstepPlan& plan) {
+  for (const auto& f : plan.steps) {
+    bool inside = false;
+    for (const auto& r : req.regions->regions) inside |= r.containsFoot(f.position.x(), f.position.y(), f.yaw_rad);
+    if (!inside) return {false, "step outside every region"};
+  }
+  return {true, ""};
+}
+
+LoopStages stages() {
+  LoopStages s;
+  s.segment = [](const Heightmap&) { return walkway(); };
+  s.plan = greedyPlan;
+  s.validate = checkInRegions;
+  return s;
+}
+
+WalkOptions fastOptions() {
+  WalkOptions o;
+  o.gait.swing_duration_s = 0.5;
+  o.gait.double_support_duration_s = 0.2;
+  return o;
+}
+
+}  // namespace
+
+TEST(Navigation, GoalIsBeyondFarthestRegionAlongHeading) {
+  Stance s;
+  s.left = foot(Side::Left, 0, 0.3);
+  s.right = foot(Side::Right, 0, 0.1);
+  const auto goal = navigationGoal(walkway(), s, 0.0, 1.0);
+  ASSERT_TRUE(goal);
+  EXPECT_NEAR(goal->x(), 4.0, 1e-12);
+  EXPECT_NEAR(goal->y(), 0.2, 1e-12);  // on the line through the stance midpoint
+  EXPECT_NEAR(goal->z(), 0.0, 1e-12);
+  // Heading along +y: the farthest extent is the walkway's y = 0.4 edge.
+  const auto side_goal = navigationGoal(walkway(), s, kPi / 2, 1.0);
+  EXPECT_NEAR(side_goal->y(), 1.4, 1e-12);
+  EXPECT_NEAR(side_goal->x(), 0.0, 1e-12);
+  EXPECT_FALSE(navigationGoal(RegionSet{}, s, 0.0, 1.0));
+  EXPECT_TRUE(regionsAhead(walkway(), s, 0.0, 0.1));
+  s.left.position.x() = 2.95;
+  EXPECT_FALSE(regionsAhead(walkway(), s, 0.0, 0.1));
+  const Stance p = predictStance(s, foot(Side::Right, 0.5, -0.1));
+  EXPECT_DOUBLE_EQ(p.right.position.x(), 0.5);
+  EXPECT_DOUBLE_EQ(p.left.position.x(), 2.95);
+}
+
+TEST(WalkingLoop, WalksToTheEndWithoutStoppingAndNeverTouchesTheSwingStep) {
+  ExactRobot robot;
+  FakePerception perception;
+  const WalkResult r = runWalkingLoop(robot, perception, stages(), fastOptions());
+  EXPECT_TRUE(r.reached_end) << r.halt_reason;
+  EXPECT_EQ(r.stops, 0);
+  EXPECT_EQ(r.unsafe_steps, 0);
+  EXPECT_EQ(r.late_plans, 0);
+  EXPECT_FALSE(r.fell);
+  ASSERT_GE(r.steps.size(), 10u);
+  EXPECT_GT(r.steps.back().landed.position.x(), 2.5);  // got near the end of the walkway
+  // Sides alternate, starting with the left foot.
+  for (std::size_t i = 0; i < r.steps.size(); ++i)
+    EXPECT_EQ(r.steps[i].target.side, i % 2 == 0 ? Side::Left : Side::Right) << i;
+  // Each executed step is the first step of the latest plan accepted before its liftoff
+  // (replanning replaced only what came after the swing step).
+  std::size_t replan_index = 0;
+  const FootstepPlan* current = nullptr;
+  std::size_t next_in_plan = 0;
+  for (std::size_t i = 0; i < r.steps.size(); ++i) {
+    while (replan_index < r.replans.size() && r.replans[replan_index].executed_steps <= static_cast<int>(i) &&
+           (r.replans[replan_index].while_standing || r.replans[replan_index].executed_steps < static_cast<int>(i))) {
+      if (r.replans[replan_index].accepted) {
+        current = &r.replans[replan_index].outcome.plan;
+        next_in_plan = 0;
+      }
+      ++replan_index;
+    }
+    ASSERT_NE(current, nullptr);
+    ASSERT_LT(next_in_plan, current->steps.size());
+    EXPECT_TRUE(r.steps[i].target.position.isApprox(current->steps[next_in_plan].position)) << "step " << i;
+    ++next_in_plan;
+  }
+  // Liftoffs are spaced by swing + double support on the simulated clock.
+  EXPECT_NEAR(robot.liftoffs[1] - robot.liftoffs[0], 0.7, 1e-12);
+  EXPECT_EQ(r.latency_ms.size(), r.steps.size());
+  std::size_t planned = 0;  // replans that reached the planner (not end of course)
+  for (const auto& ev : r.replans) planned += (ev.regions && !ev.end_of_course) ? 1 : 0;
+  EXPECT_EQ(r.profiler->stats("plan").count, planned);
+  EXPECT_TRUE(r.replans.back().end_of_course);
+  ASSERT_TRUE(r.final_map);
+}
+
+TEST(WalkingLoop, DeterministicAcrossRuns) {
+  ExactRobot a, b;
+  FakePerception pa, pb;
+  const WalkResult ra = runWalkingLoop(a, pa, stages(), fastOptions());
+  const WalkResult rb = runWalkingLoop(b, pb, stages(), fastOptions());
+  ASSERT_EQ(ra.steps.size(), rb.steps.size());
+  for (std::size_t i = 0; i < ra.steps.size(); ++i)
+    EXPECT_EQ(ra.steps[i].landed.position, rb.steps[i].landed.position);
+  EXPECT_DOUBLE_EQ(ra.sim_time_s, rb.sim_time_s);
+}
+
+TEST(WalkingLoop, WaitsForTheFirstObservationWithoutCountingAStop) {
+  ExactRobot robot;
+  FakePerception perception(/*first_frame_s=*/0.5);  // nothing seen for the first 0.5 s
+  const WalkResult r = runWalkingLoop(robot, perception, stages(), fastOptions());
+  EXPECT_TRUE(r.reached_end) << r.halt_reason;
+  EXPECT_EQ(r.stops, 0);
+  ASSERT_GE(r.replans.size(), 2u);
+  EXPECT_FALSE(r.replans[0].accepted);
+  EXPECT_EQ(r.replans[0].validation.reason, "no terrain observed yet");
+  EXPECT_GT(robot.liftoffs.front(), 0.5 - 1e-9);
+}
+
+TEST(WalkingLoop, RejectedPlansKeepTheQueueAndAnEmptyQueueIsAStop) {
+  ExactRobot robot;
+  FakePerception perception;
+  LoopStages s = stages();
+  std::atomic<int> calls{0};
+  // Every plan made during a swing is invalid: the robot walks out its first plan, stops, and
+  // replans while standing.
+  s.validate = [&calls](const PlanRequest& req, const FootstepPlan& plan) {
+    return ++calls % 10 == 1 ? checkInRegions(req, plan) : ValidationOutcome{false, "test: rejected"};
+  };
+  WalkOptions o = fastOptions();
+  o.autonomy.max_steps = 20;
+  const WalkResult r = runWalkingLoop(robot, perception, s, o);
+  EXPECT_GT(r.rejected_plans, 0);
+  EXPECT_GT(r.stops, 0);
+  EXPECT_EQ(r.unsafe_steps, 0);
+  for (const auto& ev : r.replans) {
+    if (!ev.accepted && !ev.end_of_course && ev.outcome.ok) {
+      EXPECT_EQ(ev.validation.reason, "test: rejected");
+    }
+  }
+}
+
+TEST(WalkingLoop, StuckWhenEveryPlanFails) {
+  ExactRobot robot;
+  FakePerception perception;
+  LoopStages s = stages();
+  s.plan = [](const PlanRequest&) { return PlanOutcome{false, {}, "infeasible: goal unreachable", Json::object()}; };
+  const WalkResult r = runWalkingLoop(robot, perception, s, fastOptions());
+  EXPECT_FALSE(r.reached_end);
+  EXPECT_TRUE(r.steps.empty());
+  EXPECT_NE(r.halt_reason.find("stuck"), std::string::npos) << r.halt_reason;
+  EXPECT_NE(r.halt_reason.find("goal unreachable"), std::string::npos) << r.halt_reason;
+}
+
+TEST(WalkingLoop, LatePlansInRealtimeAreDroppedAndCounted) {
+  ExactRobot robot;
+  FakePerception perception;
+  LoopStages s = stages();
+  std::atomic<int> calls{0};
+  s.plan = [&calls](const PlanRequest& req) {
+    if (++calls > 1) std::this_thread::sleep_for(std::chrono::milliseconds(120));  // slower than a swing
+    return greedyPlan(req);
+  };
+  WalkOptions o;
+  o.gait.swing_duration_s = 0.05;
+  o.gait.double_support_duration_s = 0.02;
+  o.autonomy.realtime = true;
+  o.autonomy.max_steps = 12;
+  const WalkResult r = runWalkingLoop(robot, perception, s, o);
+  EXPECT_GT(r.late_plans, 0);
+  EXPECT_GT(r.stops, 0);  // the first plan's 8 steps ran out while later plans were late
+  for (const auto& ev : r.replans) {
+    if (ev.late) {
+      EXPECT_FALSE(ev.accepted);
+    }
+  }
+  EXPECT_GE(r.steps.size(), 8u);
+  EXPECT_GT(perception.frames_.load(), 3);
+}
+
+TEST(WalkingLoop, PerceptionFailurePropagatesWithoutHanging) {
+  ExactRobot robot;
+  FakePerception perception(0.1, /*throw_at_2s=*/true);
+  EXPECT_THROW(runWalkingLoop(robot, perception, stages(), fastOptions()), Error);
+}
+
+TEST(WalkingLoop, InvalidOptionsAreConfigErrors) {
+  ExactRobot robot;
+  FakePerception perception;
+  WalkOptions o = fastOptions();
+  o.autonomy.plan_steps = 0;
+  EXPECT_THROW(runWalkingLoop(robot, perception, stages(), o), Error);
+  LoopStages incomplete;
+  EXPECT_THROW(runWalkingLoop(robot, perception, incomplete, fastOptions()), Error);
+}
