@@ -1,5 +1,7 @@
 #include "footfall/terrain/config.hpp"
 
+#include <cmath>
+
 #include "footfall/core/error.hpp"
 
 namespace footfall::terrain {
@@ -7,11 +9,21 @@ namespace footfall::terrain {
 void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("normal_radius_m", normal_radius_m, "radius of the local plane fit for normals");
   v.field("max_slope_deg", max_slope_deg, "steepest steppable surface");
-  v.field("max_fit_residual_m", max_fit_residual_m, "local plane fit RMS above this is not planar");
+  v.field("max_fit_residual_m", max_fit_residual_m, "plane fit RMS above this is not planar (local fits and segments)");
   v.field("remove_ground", remove_ground, "remove the dominant floor plane");
+  v.field("ground_tolerance_m", ground_tolerance_m, "segments within this height of the floor level are floor");
   v.field("min_observations", min_observations, "cells with fewer observations are not steppable");
   v.field("max_height_variance_m2", max_height_variance_m2, "cells with larger height variance are not steppable");
+  v.field("max_normal_difference_deg", max_normal_difference_deg, "neighbouring cells with normals further apart belong to different segments");
+  v.field("max_height_step_m", max_height_step_m, "neighbouring cells further apart in height belong to different segments");
+  v.field("grow_tolerance_m", grow_tolerance_m, "edge cells join a segment when within this (+2 sigma) of its plane");
+  v.field("min_segment_area_m2", min_segment_area_m2, "drop planar segments smaller than this");
   v.field("min_region_area_m2", min_region_area_m2, "drop regions smaller than this");
+  v.field("max_regions_per_segment", max_regions_per_segment, "most convex regions covering one segment");
+  v.field("min_new_coverage", min_new_coverage, "a further region must add this fraction of new foot-centre area");
+  v.field("yaw_half_range_rad", yaw_half_range_rad, "half width of each region's yaw interval");
+  v.field("course_heading_rad", course_heading_rad, "walking direction; each region also gets an interval around it");
+  v.field("yaw_merge_rad", yaw_merge_rad, "dominant direction this close to the heading gives a single interval");
 }
 
 void TerrainConfig::validate() const {
@@ -19,9 +31,22 @@ void TerrainConfig::validate() const {
   if (!(max_slope_deg > 0 && max_slope_deg < 90))
     fail(ErrorCategory::Config, "terrain.max_slope_deg must be in (0, 90), got {}", max_slope_deg);
   if (!(max_fit_residual_m > 0)) fail(ErrorCategory::Config, "terrain.max_fit_residual_m must be positive");
+  if (!(ground_tolerance_m > 0)) fail(ErrorCategory::Config, "terrain.ground_tolerance_m must be positive");
   if (min_observations < 0) fail(ErrorCategory::Config, "terrain.min_observations must be >= 0");
   if (!(max_height_variance_m2 > 0)) fail(ErrorCategory::Config, "terrain.max_height_variance_m2 must be positive");
+  if (!(max_normal_difference_deg > 0 && max_normal_difference_deg < 90))
+    fail(ErrorCategory::Config, "terrain.max_normal_difference_deg must be in (0, 90), got {}", max_normal_difference_deg);
+  if (!(max_height_step_m > 0)) fail(ErrorCategory::Config, "terrain.max_height_step_m must be positive");
+  if (!(grow_tolerance_m >= 0)) fail(ErrorCategory::Config, "terrain.grow_tolerance_m must be >= 0");
+  if (!(min_segment_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_segment_area_m2 must be >= 0");
   if (!(min_region_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_region_area_m2 must be >= 0");
+  if (max_regions_per_segment < 1) fail(ErrorCategory::Config, "terrain.max_regions_per_segment must be >= 1");
+  if (!(min_new_coverage >= 0 && min_new_coverage <= 1))
+    fail(ErrorCategory::Config, "terrain.min_new_coverage must be in [0, 1]");
+  if (!(yaw_half_range_rad >= 0 && yaw_half_range_rad < kPi / 2))
+    fail(ErrorCategory::Config, "terrain.yaw_half_range_rad must be in [0, pi/2), got {}", yaw_half_range_rad);
+  if (!std::isfinite(course_heading_rad)) fail(ErrorCategory::Config, "terrain.course_heading_rad must be finite");
+  if (!(yaw_merge_rad >= 0)) fail(ErrorCategory::Config, "terrain.yaw_merge_rad must be >= 0");
 }
 
 }  // namespace footfall::terrain

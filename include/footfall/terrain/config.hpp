@@ -1,18 +1,34 @@
 #pragma once
 
+#include "footfall/core/angles.hpp"
 #include "footfall/core/config.hpp"
 
 namespace footfall::terrain {
 
 /// Segmentation of the heightmap into safe convex regions (paper Sect. II-A, Algorithm 2).
 struct TerrainConfig {
-  double normal_radius_m = 0.05;       ///< neighbourhood of the local plane fit
+  // Per-cell surface analysis and gating.
+  double normal_radius_m = 0.05;       ///< neighbourhood of the local plane fit (paper: ~5 cm)
   double max_slope_deg = 25.0;         ///< keeps the ~15 deg tilted cinder blocks steppable
-  double max_fit_residual_m = 0.01;    ///< local plane fit RMS above this = not planar
+  double max_fit_residual_m = 0.01;    ///< plane fit RMS above this = not planar (local fits and segments)
   bool remove_ground = false;          ///< drop the floor plane (the paper did)
+  double ground_tolerance_m = 0.02;    ///< segments this close to the floor level count as floor
   int min_observations = 8;            ///< cells seen fewer times are not steppable
   double max_height_variance_m2 = 4e-4;///< (2 cm)^2
+
+  // Clustering into connected planar segments.
+  double max_normal_difference_deg = 8.0;  ///< neighbouring planar cells with normals further apart split
+  double max_height_step_m = 0.015;        ///< neighbouring cells further apart in height split
+  double grow_tolerance_m = 0.004;         ///< edge cells join a segment within this of its plane (+2 sigma)
+  double min_segment_area_m2 = 0.02;       ///< smaller segments are dropped before region search
+
+  // Convex inner regions and foot shrinkage.
   double min_region_area_m2 = 0.02;    ///< smaller regions are dropped
+  int max_regions_per_segment = 6;     ///< convex pieces covering one non-convex segment
+  double min_new_coverage = 0.15;      ///< a further piece must add this fraction of its foot-centre area
+  double yaw_half_range_rad = kPi / 8; ///< each region's yaw interval is centre +- this
+  double course_heading_rad = 0.0;     ///< walking direction; every region also gets heading +- half range
+  double yaw_merge_rad = 0.02;         ///< dominant direction this close to the heading: one interval only
 
   void visitFields(ConfigVisitor& v);
   void validate() const;

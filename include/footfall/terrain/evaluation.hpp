@@ -1,0 +1,73 @@
+#pragma once
+// Regions against ground truth (DESIGN.md §7): the foot placements a region allows that the true
+// terrain does not fully support must be zero; the regions should cover the truly steppable
+// foot-centre area; their planes should match the true surfaces.
+//
+// Ground truth is a point query, so any source can provide it (an analytic course, a labelled
+// raster): at (x, y) the top surface there, its id (one id per planar face) and its plane.
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "footfall/core/plane.hpp"
+#include "footfall/core/polygon.hpp"
+#include "footfall/core/region.hpp"
+
+namespace footfall::terrain {
+
+struct GroundTruthSurface {
+  int surface_id = -1;  ///< one id per planar face
+  Plane plane;          ///< the face's plane, normal up
+};
+/// Top surface at (x, y); nullopt where there is none (gap, outside the course).
+using GroundTruthQuery = std::function<std::optional<GroundTruthSurface>(double x, double y)>;
+
+struct RegionEvalOptions {
+  double sample_spacing_m = 0.01;     ///< foot-centre grid inside each region
+  int yaw_samples = 9;                ///< yaws over each region's interval (ends included)
+  double patch_spacing_m = 0.005;     ///< support test points over the contact patch
+  double edge_tolerance_m = 0.01;     ///< patch shrunk by this for the safety test (one grid cell; not for coverage)
+  double height_tolerance_m = 0.02;   ///< region plane vs true surface under the patch (controller: 2-3 cm)
+  double max_slope_deg = 25.0;        ///< a true face steeper than this does not support a foot
+  /// Truly steppable area for coverage: foot centres on this grid inside [x_min, x_max] x [y_min, y_max]
+  /// whose foot is supported for every sampled yaw of heading +- yaw_half_range.
+  Eigen::Vector4d coverage_box = Eigen::Vector4d::Zero();  ///< x_min, x_max, y_min, y_max; zero = skip coverage
+  double coverage_spacing_m = 0.01;
+  double heading_rad = 0.0;
+  double yaw_half_range_rad = 0.39269908169872414;  ///< pi/8
+};
+
+struct RegionEval {
+  int region_id = 0;
+  double foot_centre_area_m2 = 0.0;  ///< sampled area of centres allowed for some yaw
+  double unsupported_area_m2 = 0.0;  ///< sampled area of centres with some allowed yaw unsupported
+  double normal_error_deg = 0.0;     ///< vs the face under the region's centroid
+  double height_error_m = 0.0;       ///< max over the polygon's vertices and centroid
+  bool on_ground_truth = false;      ///< a face exists under the centroid
+};
+
+struct RegionSetEval {
+  std::vector<RegionEval> regions;
+  double foot_centre_area_m2 = 0.0;
+  double unsupported_area_m2 = 0.0;
+  double unsupported_fraction = 0.0;    ///< of the allowed foot-centre area
+  double steppable_area_m2 = 0.0;       ///< truly steppable foot-centre area (coverage box)
+  double covered_area_m2 = 0.0;         ///< of it, allowed by some region for the whole heading interval
+  double coverage = 0.0;                ///< covered / steppable (1 when nothing is steppable)
+  double max_normal_error_deg = 0.0;
+  double max_height_error_m = 0.0;
+};
+
+/// True if the contact patch at (x, y, yaw) lies on one true face, not steeper than
+/// max_slope_deg, everywhere within height_tolerance of `region_plane` (pass nullptr to skip
+/// the height test).
+bool footSupported(const GroundTruthQuery& truth, const ConvexPolygon2& patch, double x, double y, double yaw,
+                   const Plane* region_plane, const RegionEvalOptions& options);
+
+RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& truth, const ConvexPolygon2& patch,
+                              const RegionEvalOptions& options);
+
+}  // namespace footfall::terrain

@@ -1,0 +1,175 @@
+#include "footfall/terrain/evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "footfall/core/angles.hpp"
+#include "footfall/core/error.hpp"
+#include "footfall/terrain/regions.hpp"
+
+namespace footfall::terrain {
+namespace {
+
+/// Test points over the patch (in the foot frame), its bounding box shrunk by the tolerance.
+std::vector<Eigen::Vector2d> patchSamples(const ConvexPolygon2& patch, const RegionEvalOptions& opt, double tolerance_m) {
+  if (patch.empty()) fail(ErrorCategory::Input, "region evaluation: the contact patch is empty");
+  if (!(opt.patch_spacing_m > 0)) fail(ErrorCategory::Input, "region evaluation: patch_spacing_m must be positive");
+  Eigen::Vector2d lo = patch.vertices().front(), hi = lo;
+  for (const auto& v : patch.vertices()) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  lo.array() += tolerance_m;
+  hi.array() -= tolerance_m;
+  std::vector<Eigen::Vector2d> pts;
+  if ((hi.array() < lo.array()).any()) return {Eigen::Vector2d::Zero()};
+  const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / opt.patch_spacing_m)));
+  const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / opt.patch_spacing_m)));
+  // the centre first: most unsupported placements fail there or at a corner
+  pts.push_back(Eigen::Vector2d::Zero());
+  for (const auto& corner : {lo, hi, Eigen::Vector2d(lo.x(), hi.y()), Eigen::Vector2d(hi.x(), lo.y())}) pts.push_back(corner);
+  for (int i = 0; i <= nx; ++i)
+    for (int j = 0; j <= ny; ++j) {
+      const Eigen::Vector2d p(lo.x() + (hi.x() - lo.x()) * i / nx, lo.y() + (hi.y() - lo.y()) * j / ny);
+      if (patch.contains(p, 1e-12)) pts.push_back(p);
+    }
+  return pts;
+}
+
+bool supportedAt(const GroundTruthQuery& truth, const std::vector<Eigen::Vector2d>& samples, double x, double y, double yaw,
+                 const Plane* region_plane, const RegionEvalOptions& opt) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const double cos_max_slope = std::cos(degToRad(opt.max_slope_deg));
+  int face = -1;
+  for (const auto& p : samples) {
+    const double qx = x + c * p.x() - s * p.y(), qy = y + s * p.x() + c * p.y();
+    const auto surface = truth(qx, qy);
+    if (!surface) return false;
+    if (face < 0) {
+      face = surface->surface_id;
+      if (std::abs(surface->plane.normal.z()) < cos_max_slope) return false;
+    } else if (surface->surface_id != face) {
+      return false;
+    }
+    if (region_plane) {
+      const auto zt = surface->plane.heightAt(qx, qy);
+      const auto zr = region_plane->heightAt(qx, qy);
+      if (!zt || !zr || std::abs(*zt - *zr) > opt.height_tolerance_m) return false;
+    }
+  }
+  return face >= 0;
+}
+
+std::vector<double> yawSamples(double lo, double hi, int n) {
+  if (hi - lo < 1e-12 || n < 2) return {0.5 * (lo + hi)};
+  std::vector<double> t(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) t[static_cast<std::size_t>(k)] = lo + (hi - lo) * k / (n - 1);
+  return t;
+}
+
+}  // namespace
+
+bool footSupported(const GroundTruthQuery& truth, const ConvexPolygon2& patch, double x, double y, double yaw,
+                   const Plane* region_plane, const RegionEvalOptions& options) {
+  return supportedAt(truth, patchSamples(patch, options, options.edge_tolerance_m), x, y, yaw, region_plane, options);
+}
+
+RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& truth, const ConvexPolygon2& patch,
+                              const RegionEvalOptions& opt) {
+  if (!truth) fail(ErrorCategory::Input, "region evaluation needs a ground-truth query");
+  if (!(opt.sample_spacing_m > 0) || !(opt.coverage_spacing_m > 0))
+    fail(ErrorCategory::Input, "region evaluation: sample spacings must be positive");
+  regions.validate();
+  const std::vector<Eigen::Vector2d> samples = patchSamples(patch, opt, opt.edge_tolerance_m);
+  // Coverage counts what is truly steppable, so its patch is not shrunk by the tolerance.
+  const std::vector<Eigen::Vector2d> full_patch = patchSamples(patch, opt, 0.0);
+  RegionSetEval out;
+  const double h = opt.sample_spacing_m, cell = h * h;
+  for (const SafeRegion& region : regions.regions) {
+    RegionEval ev;
+    ev.region_id = region.id;
+    const FootHalfspaces fh{region.A, region.b};
+    const std::vector<double> yaws = yawSamples(region.yaw_min_rad, region.yaw_max_rad, opt.yaw_samples);
+    // Bounding box of the allowed centres over the sampled yaws.
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+    for (double t : yaws) {
+      const ConvexPolygon2 centres = footCentreSet(fh, t);
+      for (const auto& v : centres.vertices()) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+    }
+    if ((hi.array() >= lo.array()).all()) {
+      // lattice aligned to the spacing so neighbouring regions are sampled alike
+      for (double x = std::floor(lo.x() / h) * h + 0.5 * h; x <= hi.x(); x += h)
+        for (double y = std::floor(lo.y() / h) * h + 0.5 * h; y <= hi.y(); y += h) {
+          bool allowed = false, unsupported = false;
+          for (double t : yaws) {
+            if (!region.containsFoot(x, y, t)) continue;
+            allowed = true;
+            if (!supportedAt(truth, samples, x, y, t, &region.plane, opt)) {
+              unsupported = true;
+              break;
+            }
+          }
+          if (allowed) ev.foot_centre_area_m2 += cell;
+          if (unsupported) ev.unsupported_area_m2 += cell;
+        }
+    }
+    if (!region.polygon.empty()) {
+      const Eigen::Vector2d centroid = region.polygon.centroid();
+      const auto face = truth(centroid.x(), centroid.y());
+      if (face) {
+        ev.on_ground_truth = true;
+        ev.normal_error_deg = radToDeg(std::acos(std::clamp(std::abs(face->plane.normal.dot(region.plane.normal)), 0.0, 1.0)));
+        std::vector<Eigen::Vector2d> pts = region.polygon.vertices();
+        pts.push_back(centroid);
+        for (const auto& p : pts) {
+          const auto zt = face->plane.heightAt(p.x(), p.y());
+          const auto zr = region.plane.heightAt(p.x(), p.y());
+          if (zt && zr) ev.height_error_m = std::max(ev.height_error_m, std::abs(*zt - *zr));
+        }
+      } else {
+        ev.normal_error_deg = 90.0;
+        ev.height_error_m = std::numeric_limits<double>::infinity();
+      }
+    }
+    out.foot_centre_area_m2 += ev.foot_centre_area_m2;
+    out.unsupported_area_m2 += ev.unsupported_area_m2;
+    out.max_normal_error_deg = std::max(out.max_normal_error_deg, ev.normal_error_deg);
+    out.max_height_error_m = std::max(out.max_height_error_m, ev.height_error_m);
+    out.regions.push_back(ev);
+  }
+  out.unsupported_fraction = out.foot_centre_area_m2 > 0 ? out.unsupported_area_m2 / out.foot_centre_area_m2 : 0.0;
+
+  const Eigen::Vector4d& box = opt.coverage_box;
+  if (box(1) > box(0) && box(3) > box(2)) {
+    const double g = opt.coverage_spacing_m;
+    const std::vector<double> yaws = yawSamples(opt.heading_rad - opt.yaw_half_range_rad, opt.heading_rad + opt.yaw_half_range_rad, opt.yaw_samples);
+    for (double x = box(0) + 0.5 * g; x < box(1); x += g)
+      for (double y = box(2) + 0.5 * g; y < box(3); y += g) {
+        bool steppable = true;
+        for (double t : yaws)
+          if (!supportedAt(truth, full_patch, x, y, t, nullptr, opt)) {
+            steppable = false;
+            break;
+          }
+        if (!steppable) continue;
+        out.steppable_area_m2 += g * g;
+        for (const SafeRegion& region : regions.regions) {
+          bool all = true;
+          for (double t : yaws) all = all && region.containsFoot(x, y, t);
+          if (all) {
+            out.covered_area_m2 += g * g;
+            break;
+          }
+        }
+      }
+    out.coverage = out.steppable_area_m2 > 0 ? out.covered_area_m2 / out.steppable_area_m2 : 1.0;
+  } else {
+    out.coverage = std::numeric_limits<double>::quiet_NaN();
+  }
+  return out;
+}
+
+}  // namespace footfall::terrain
