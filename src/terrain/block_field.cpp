@@ -29,10 +29,10 @@ std::optional<GroundTruthSurface> BlockField::surfaceAt(double x, double y) cons
     const double z = *p.heightAt(x, y);
     if (z > best_z) {
       best_z = z;
-      best = GroundTruthSurface{static_cast<int>(i), p};
+      best = GroundTruthSurface{static_cast<int>(i), p, false};
     }
   }
-  if (!best && floor_height_m) best = GroundTruthSurface{static_cast<int>(blocks.size()), Plane::fromSlope(0, 0, *floor_height_m)};
+  if (!best && floor_height_m) best = GroundTruthSurface{static_cast<int>(blocks.size()), Plane::fromSlope(0, 0, *floor_height_m), true};
   return best;
 }
 

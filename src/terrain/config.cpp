@@ -11,7 +11,8 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("max_slope_deg", max_slope_deg, "steepest steppable surface");
   v.field("max_fit_residual_m", max_fit_residual_m, "plane fit RMS above this is not planar (local fits and segments)");
   v.field("remove_ground", remove_ground, "remove the dominant floor plane");
-  v.field("ground_tolerance_m", ground_tolerance_m, "segments within this height of the floor level are floor");
+  v.field("ground_height_m", ground_height_m, "floor level in the map frame");
+  v.field("ground_tolerance_m", ground_tolerance_m, "near-horizontal segments within this height of the floor are floor");
   v.field("min_observations", min_observations, "cells with fewer observations are not steppable");
   v.field("max_height_variance_m2", max_height_variance_m2, "cells with larger height variance are not steppable");
   v.field("max_normal_difference_deg", max_normal_difference_deg, "neighbouring cells with normals further apart belong to different segments");
@@ -31,6 +32,7 @@ void TerrainConfig::validate() const {
   if (!(max_slope_deg > 0 && max_slope_deg < 90))
     fail(ErrorCategory::Config, "terrain.max_slope_deg must be in (0, 90), got {}", max_slope_deg);
   if (!(max_fit_residual_m > 0)) fail(ErrorCategory::Config, "terrain.max_fit_residual_m must be positive");
+  if (!std::isfinite(ground_height_m)) fail(ErrorCategory::Config, "terrain.ground_height_m must be finite");
   if (!(ground_tolerance_m > 0)) fail(ErrorCategory::Config, "terrain.ground_tolerance_m must be positive");
   if (min_observations < 0) fail(ErrorCategory::Config, "terrain.min_observations must be >= 0");
   if (!(max_height_variance_m2 > 0)) fail(ErrorCategory::Config, "terrain.max_height_variance_m2 must be positive");

@@ -37,7 +37,7 @@ std::vector<Eigen::Vector2d> patchSamples(const ConvexPolygon2& patch, const Reg
 }
 
 bool supportedAt(const GroundTruthQuery& truth, const std::vector<Eigen::Vector2d>& samples, double x, double y, double yaw,
-                 const Plane* region_plane, const RegionEvalOptions& opt) {
+                 const Plane* region_plane, const RegionEvalOptions& opt, bool allow_floor = true) {
   const double c = std::cos(yaw), s = std::sin(yaw);
   const double cos_max_slope = std::cos(degToRad(opt.max_slope_deg));
   int face = -1;
@@ -47,6 +47,7 @@ bool supportedAt(const GroundTruthQuery& truth, const std::vector<Eigen::Vector2
     if (!surface) return false;
     if (face < 0) {
       face = surface->surface_id;
+      if (surface->is_floor && !allow_floor) return false;
       if (std::abs(surface->plane.normal.z()) < cos_max_slope) return false;
     } else if (surface->surface_id != face) {
       return false;
@@ -150,7 +151,7 @@ RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& 
       for (double y = box(2) + 0.5 * g; y < box(3); y += g) {
         bool steppable = true;
         for (double t : yaws)
-          if (!supportedAt(truth, full_patch, x, y, t, nullptr, opt)) {
+          if (!supportedAt(truth, full_patch, x, y, t, nullptr, opt, opt.coverage_includes_floor)) {
             steppable = false;
             break;
           }

@@ -161,16 +161,21 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       clusters.emplace_back();
       label(r, c) = id;
       queue.push_back({r, c});
+      // Normals are compared with the cluster's mean normal, not the neighbour's, so that the
+      // gradual normals of windows straddling a kink (flat block next to a tilted one) do not
+      // chain the two faces into one cluster.
+      Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
       while (!queue.empty()) {
         const Eigen::Vector2i p = queue.front();
         queue.pop_front();
         clusters.back().push_back(p);
-        const Eigen::Vector3f ni(s.normal_x(p.x(), p.y()), s.normal_y(p.x(), p.y()), s.normal_z(p.x(), p.y()));
+        normal_sum += Eigen::Vector3d(s.normal_x(p.x(), p.y()), s.normal_y(p.x(), p.y()), s.normal_z(p.x(), p.y()));
+        const Eigen::Vector3d mean_normal = normal_sum.normalized();
         for (const auto& d : kNeighbours4) {
           const int rr = p.x() + d[0], cc = p.y() + d[1];
           if (rr < 0 || cc < 0 || rr >= R || cc >= C || !s.planar(rr, cc) || label(rr, cc) >= 0) continue;
-          const Eigen::Vector3f nj(s.normal_x(rr, cc), s.normal_y(rr, cc), s.normal_z(rr, cc));
-          if (ni.dot(nj) < cos_normal) continue;
+          const Eigen::Vector3d nj(s.normal_x(rr, cc), s.normal_y(rr, cc), s.normal_z(rr, cc));
+          if (mean_normal.dot(nj) < cos_normal) continue;
           if (!continuous(map, s.slope_x(p.x(), p.y()), s.slope_y(p.x(), p.y()), p.x(), p.y(), rr, cc, config.max_height_step_m)) continue;
           label(rr, cc) = id;
           queue.push_back({rr, cc});
@@ -248,20 +253,14 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     }
     if (keep) segments.push_back(std::move(seg));
   }
-  if (config.remove_ground && !segments.empty()) {
-    // Floor level: a low percentile of the known heights (robust to holes and outliers).
-    std::vector<float> heights;
-    for (int r = 0; r < R; ++r)
-      for (int c = 0; c < C; ++c)
-        if (s.gated(r, c)) heights.push_back(map.height(r, c));
-    const std::size_t q = heights.size() / 20;
-    std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(q), heights.end());
-    const double floor_z = heights[q];
+  if (config.remove_ground) {
+    // The floor is known in the humanoid frame (the robot stands on it): drop near-horizontal
+    // segments at its level, as the paper did before fitting regions.
     std::erase_if(segments, [&](const Segment& seg) {
       double mean_z = 0.0;
       for (const auto& p : seg.cells) mean_z += map.height(p.x(), p.y());
       mean_z /= static_cast<double>(seg.cells.size());
-      return std::abs(mean_z - floor_z) <= config.ground_tolerance_m && seg.fit.plane.tiltRad() <= degToRad(5.0);
+      return std::abs(mean_z - config.ground_height_m) <= config.ground_tolerance_m && seg.fit.plane.tiltRad() <= degToRad(5.0);
     });
   }
   label.setConstant(-1);

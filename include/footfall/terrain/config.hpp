@@ -12,7 +12,8 @@ struct TerrainConfig {
   double max_slope_deg = 25.0;         ///< keeps the ~15 deg tilted cinder blocks steppable
   double max_fit_residual_m = 0.01;    ///< plane fit RMS above this = not planar (local fits and segments)
   bool remove_ground = false;          ///< drop the floor plane (the paper did)
-  double ground_tolerance_m = 0.02;    ///< segments this close to the floor level count as floor
+  double ground_height_m = 0.0;        ///< floor level in the map frame (humanoid frame: 0)
+  double ground_tolerance_m = 0.02;    ///< near-horizontal segments this close to it are floor
   int min_observations = 8;            ///< cells seen fewer times are not steppable
   double max_height_variance_m2 = 4e-4;///< (2 cm)^2
 

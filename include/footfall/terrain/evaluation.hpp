@@ -21,6 +21,7 @@ namespace footfall::terrain {
 struct GroundTruthSurface {
   int surface_id = -1;  ///< one id per planar face
   Plane plane;          ///< the face's plane, normal up
+  bool is_floor = false;  ///< the floor (not counted in coverage unless asked)
 };
 /// Top surface at (x, y); nullopt where there is none (gap, outside the course).
 using GroundTruthQuery = std::function<std::optional<GroundTruthSurface>(double x, double y)>;
@@ -28,7 +29,7 @@ using GroundTruthQuery = std::function<std::optional<GroundTruthSurface>(double 
 struct RegionEvalOptions {
   double sample_spacing_m = 0.01;     ///< foot-centre grid inside each region
   int yaw_samples = 9;                ///< yaws over each region's interval (ends included)
-  double patch_spacing_m = 0.005;     ///< support test points over the contact patch
+  double patch_spacing_m = 0.01;      ///< support test points over the contact patch (edges always included)
   double edge_tolerance_m = 0.01;     ///< patch shrunk by this for the safety test (one grid cell; not for coverage)
   double height_tolerance_m = 0.02;   ///< region plane vs true surface under the patch (controller: 2-3 cm)
   double max_slope_deg = 25.0;        ///< a true face steeper than this does not support a foot
@@ -36,6 +37,7 @@ struct RegionEvalOptions {
   /// whose foot is supported for every sampled yaw of heading +- yaw_half_range.
   Eigen::Vector4d coverage_box = Eigen::Vector4d::Zero();  ///< x_min, x_max, y_min, y_max; zero = skip coverage
   double coverage_spacing_m = 0.01;
+  bool coverage_includes_floor = false;  ///< the paper removed the floor; so do the default regions
   double heading_rad = 0.0;
   double yaw_half_range_rad = 0.39269908169872414;  ///< pi/8
 };
