@@ -18,13 +18,22 @@ struct StereoConfig {
   int uniqueness_ratio_pct = 10;
   int disp12_max_diff_px = 1;            ///< left-right check; < 0 disables it
   int pre_filter_cap = 63;
-  /// Speckle pre-filter: connected components smaller than this are removed; 0 = scale with
-  /// image area (the paper removed components below thousands of pixels at 1 MP).
+  int bm_texture_threshold = 10;         ///< StereoBM: minimum local texture to accept a match
+  /// Speckle pre-filter (paper Sect. III-A): connected components of the disparity image
+  /// smaller than a threshold are removed.
+  bool speckle_filter = true;
+  /// Absolute threshold in pixels; 0 = speckle_area_fraction * image area.
   int speckle_min_area_px = 0;
+  /// Threshold as a fraction of the image area, so that it scales with resolution (the paper
+  /// removed components below thousands of pixels at 1 MP).
+  double speckle_area_fraction = 0.002;
   double speckle_max_diff_px = 1.0;      ///< neighbours closer than this in disparity connect
   double disparity_sigma_px = 0.25;      ///< matching noise used in sigma_z = z^2 sigma_d / (f B)
   double min_depth_m = 0.3;
   double max_depth_m = 5.0;
+
+  /// Speckle threshold for an image of this size (speckle_min_area_px, else the area fraction).
+  int speckleMinAreaPx(int width, int height) const;
 
   void visitFields(ConfigVisitor& v);
   void validate() const;
