@@ -13,6 +13,9 @@ packages=(g++ cmake ninja-build ccache pkg-config make libgtest-dev libgmock-dev
 packages+=(libeigen3-dev libopencv-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev)
 # Packages needed by later modules are appended here, one line per module, with a comment.
 
+# report: cairo (figures), chromium (report.html test), node + npm (viewer bundle; Debian's unless already on PATH)
+packages+=(libcairo2-dev chromium); command -v node >/dev/null || packages+=(nodejs); command -v npm >/dev/null || packages+=(npm)
+
 peer_packages=(libopen3d-dev libpcl-dev libopencv-contrib-dev)
 
 check_only=0

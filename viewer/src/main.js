@@ -400,6 +400,7 @@ function start() {
   window.footfallViewer = {
     ready: true,
     webgl: true,
+    readyMs: performance.now(),
     replanCount: replans.length,
     setTimeline,
     setColorMode,
