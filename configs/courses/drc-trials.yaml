@@ -1,0 +1,803 @@
+# DRC Trials style: 8 x 4 m of flat and 15 deg tilted (pitched and rolled) blocks forming ramps, ridges and valleys.
+footfall_course: 1
+name: drc-trials
+description: "DRC Trials style: 8 x 4 m of flat and 15 deg tilted (pitched and rolled) blocks forming ramps, ridges and valleys."
+floor: {height_m: 0.0, material: floor}
+materials:
+  floor: {texture: gravel, contrast: 0.55, color: [0.5, 0.5, 0.5], scale_m: 0.03}
+  block: {texture: concrete, contrast: 0.6, color: [0.62, 0.62, 0.62], scale_m: 0.03}
+  block_dark: {texture: concrete, contrast: 0.55, color: [0.46, 0.46, 0.46], scale_m: 0.025}
+block_size_m: [0.40, 0.20, 0.15]
+start: {xy: [0.0, 0.0], yaw_deg: 0.0}
+goal_x_m: 9.2
+boxes:
+  - {center: [0.8, -1.9, 0.075], material: block_dark}
+  - {center: [0.8, -1.7, 0.075], material: block_dark}
+  - {center: [0.8, -1.5, 0.075], material: block_dark}
+  - {center: [0.8, -1.3, 0.075], material: block}
+  - {center: [0.8, -1.1, 0.075], material: block}
+  - {center: [0.8, -0.9, 0.075], material: block_dark}
+  - {center: [0.8, -0.7, 0.075], material: block}
+  - {center: [0.8, -0.5, 0.075], material: block}
+  - {center: [0.8, -0.3, 0.075], material: block}
+  - {center: [0.8, -0.1, 0.075], material: block}
+  - {center: [0.8, 0.1, 0.075], material: block_dark}
+  - {center: [0.8, 0.3, 0.075], material: block_dark}
+  - {center: [0.8, 0.5, 0.075], material: block_dark}
+  - {center: [0.8, 0.7, 0.075], material: block_dark}
+  - {center: [0.8, 0.9, 0.075], material: block_dark}
+  - {center: [0.8, 1.1, 0.075], material: block_dark}
+  - {center: [0.8, 1.3, 0.075], material: block_dark}
+  - {center: [0.8, 1.5, 0.075], material: block_dark}
+  - {center: [0.8, 1.7, 0.075], material: block_dark}
+  - {center: [0.8, 1.9, 0.075], material: block_dark}
+  - {center: [1.2, -1.9, 0.075], material: block_dark}
+  - {center: [1.2, -1.7, 0.075], material: block_dark}
+  - {center: [1.2, -1.5, 0.075], material: block_dark}
+  - {center: [1.2, -1.3, 0.075], material: block}
+  - {center: [1.2, -1.1, 0.075], material: block}
+  - {center: [1.2, -0.9, 0.075], material: block_dark}
+  - {center: [1.2, -0.7, 0.075], material: block}
+  - {center: [1.2, -0.5, 0.075], material: block}
+  - {center: [1.2, -0.3, 0.075], material: block}
+  - {center: [1.2, -0.1, 0.075], material: block}
+  - {center: [1.2, 0.1, 0.075], material: block_dark}
+  - {center: [1.2, 0.3, 0.075], material: block_dark}
+  - {center: [1.2, 0.5, 0.075], material: block_dark}
+  - {center: [1.2, 0.7, 0.075], material: block_dark}
+  - {center: [1.2, 0.9, 0.075], material: block_dark}
+  - {center: [1.2, 1.1, 0.075], material: block_dark}
+  - {center: [1.2, 1.3, 0.075], material: block_dark}
+  - {center: [1.2, 1.5, 0.075], material: block_dark}
+  - {center: [1.2, 1.7, 0.075], material: block_dark}
+  - {center: [1.2, 1.9, 0.075], material: block_dark}
+  - {center: [1.6, -1.9, 0.075], material: block}
+  - {center: [1.6, -1.9, 0.225], material: block_dark}
+  - {center: [1.6, -1.7, 0.075], material: block}
+  - {center: [1.6, -1.7, 0.225], material: block_dark}
+  - {center: [1.6, -1.5, 0.075], material: block}
+  - {center: [1.6, -1.5, 0.225], material: block_dark}
+  - {center: [1.6, -1.3, 0.075], material: block_dark}
+  - {center: [1.6, -1.3, 0.225], material: block}
+  - {center: [1.6, -1.1, 0.075], material: block_dark}
+  - {center: [1.6, -1.1, 0.225], material: block}
+  - {center: [1.6, -0.9, 0.075], material: block}
+  - {center: [1.6, -0.7, 0.075], material: block_dark}
+  - {center: [1.6, -0.5, 0.075], material: block_dark}
+  - {center: [1.6, -0.3, 0.075], material: block_dark}
+  - {center: [1.6, -0.1, 0.075], material: block_dark}
+  - {center: [1.6, 0.1, 0.075], material: block}
+  - {center: [1.6, 0.1, 0.225], material: block_dark}
+  - {center: [1.6, 0.3, 0.075], material: block}
+  - {center: [1.6, 0.3, 0.225], material: block_dark}
+  - {center: [1.6, 0.5, 0.075], material: block}
+  - {center: [1.6, 0.5, 0.225], material: block_dark}
+  - {center: [1.6, 0.7, 0.075], material: block}
+  - {center: [1.6, 0.7, 0.225], material: block_dark}
+  - {center: [1.6, 0.9, 0.075], material: block}
+  - {center: [1.6, 0.9, 0.225], material: block_dark}
+  - {center: [1.6, 1.1, 0.075], material: block}
+  - {center: [1.6, 1.3, 0.075], material: block}
+  - {center: [1.6, 1.5, 0.075], material: block}
+  - {center: [1.6, 1.7, 0.075], material: block}
+  - {center: [1.6, 1.9, 0.075], material: block}
+  - {center: [2, -1.9, 0.075], material: block}
+  - {center: [2, -1.9, 0.225], material: block_dark}
+  - {center: [2, -1.7, 0.075], material: block}
+  - {center: [2, -1.7, 0.225], material: block_dark}
+  - {center: [2, -1.5, 0.075], material: block}
+  - {center: [2, -1.5, 0.225], material: block_dark}
+  - {center: [2, -1.3, 0.075], material: block_dark}
+  - {center: [2, -1.3, 0.225], material: block}
+  - {center: [2, -1.1, 0.075], material: block_dark}
+  - {center: [2, -1.1, 0.225], material: block}
+  - {center: [2, -0.9, 0.075], material: block}
+  - {center: [2, -0.9, 0.225], material: block_dark}
+  - {center: [2, -0.7, 0.075], material: block_dark}
+  - {center: [2, -0.7, 0.225], material: block}
+  - {center: [2, -0.5, 0.075], material: block_dark}
+  - {center: [2, -0.5, 0.225], material: block}
+  - {center: [2, -0.3, 0.075], material: block_dark}
+  - {center: [2, -0.3, 0.225], material: block}
+  - {center: [2, -0.1, 0.075], material: block_dark}
+  - {center: [2, -0.1, 0.225], material: block}
+  - {center: [2, 0.1, 0.075], material: block}
+  - {center: [2, 0.1, 0.225], material: block_dark}
+  - {center: [2, 0.3, 0.075], material: block}
+  - {center: [2, 0.3, 0.225], material: block_dark}
+  - {center: [2, 0.5, 0.075], material: block}
+  - {center: [2, 0.5, 0.225], material: block_dark}
+  - {center: [2, 0.7, 0.075], material: block}
+  - {center: [2, 0.7, 0.225], material: block_dark}
+  - {center: [2, 0.9, 0.075], material: block}
+  - {center: [2, 0.9, 0.225], material: block_dark}
+  - {center: [2, 1.1, 0.075], material: block}
+  - {center: [2, 1.1, 0.225], material: block_dark}
+  - {center: [2, 1.3, 0.075], material: block}
+  - {center: [2, 1.3, 0.225], material: block_dark}
+  - {center: [2, 1.5, 0.075], material: block}
+  - {center: [2, 1.5, 0.225], material: block_dark}
+  - {center: [2, 1.7, 0.075], material: block}
+  - {center: [2, 1.7, 0.225], material: block_dark}
+  - {center: [2, 1.9, 0.075], material: block}
+  - {center: [2, 1.9, 0.225], material: block_dark}
+  - {center: [2.4, -1.9, 0.075], material: block_dark}
+  - {center: [2.4, -1.9, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, -1.7, 0.075], material: block_dark}
+  - {center: [2.4, -1.7, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, -1.5, 0.075], material: block_dark}
+  - {center: [2.4, -1.5, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, -1.3, 0.075], material: block}
+  - {center: [2.4, -1.3, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, -1.1, 0.075], material: block}
+  - {center: [2.4, -1.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, -0.9, 0.075], material: block_dark}
+  - {center: [2.4, -0.9, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, -0.7, 0.075], material: block}
+  - {center: [2.4, -0.7, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, -0.5, 0.075], material: block}
+  - {center: [2.4, -0.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, -0.3, 0.075], material: block}
+  - {center: [2.4, -0.3, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, -0.1, 0.075], material: block}
+  - {center: [2.4, -0.1, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, 0.1, 0.075], material: block_dark}
+  - {center: [2.4, 0.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, 0.3, 0.075], material: block_dark}
+  - {center: [2.4, 0.3, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, 0.5, 0.075], material: block_dark}
+  - {center: [2.4, 0.5, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, 0.7, 0.075], material: block_dark}
+  - {center: [2.4, 0.7, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, 0.9, 0.075], material: block_dark}
+  - {center: [2.4, 0.9, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.4, 1.1, 0.075], material: block_dark}
+  - {center: [2.4, 1.1, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, 1.3, 0.075], material: block_dark}
+  - {center: [2.4, 1.3, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, 1.5, 0.075], material: block_dark}
+  - {center: [2.4, 1.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, 1.7, 0.075], material: block_dark}
+  - {center: [2.4, 1.7, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.4, 1.9, 0.075], material: block_dark}
+  - {center: [2.4, 1.9, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, -1.9, 0.075], material: block_dark}
+  - {center: [2.8, -1.9, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, -1.7, 0.075], material: block_dark}
+  - {center: [2.8, -1.7, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, -1.5, 0.075], material: block_dark}
+  - {center: [2.8, -1.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, -1.3, 0.075], material: block}
+  - {center: [2.8, -1.3, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, -1.1, 0.075], material: block}
+  - {center: [2.8, -1.1, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, -0.9, 0.075], material: block_dark}
+  - {center: [2.8, -0.9, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, -0.7, 0.075], material: block}
+  - {center: [2.8, -0.7, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, -0.5, 0.075], material: block}
+  - {center: [2.8, -0.5, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, -0.3, 0.075], material: block}
+  - {center: [2.8, -0.3, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, -0.1, 0.075], material: block}
+  - {center: [2.8, -0.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, 0.1, 0.075], material: block_dark}
+  - {center: [2.8, 0.1, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, 0.3, 0.075], material: block_dark}
+  - {center: [2.8, 0.3, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, 0.5, 0.075], material: block_dark}
+  - {center: [2.8, 0.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, 0.7, 0.075], material: block_dark}
+  - {center: [2.8, 0.7, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, 0.9, 0.075], material: block_dark}
+  - {center: [2.8, 0.9, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.8, 1.1, 0.075], material: block_dark}
+  - {center: [2.8, 1.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, 1.3, 0.075], material: block_dark}
+  - {center: [2.8, 1.3, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, 1.5, 0.075], material: block_dark}
+  - {center: [2.8, 1.5, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, 1.7, 0.075], material: block_dark}
+  - {center: [2.8, 1.7, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [2.8, 1.9, 0.075], material: block_dark}
+  - {center: [2.8, 1.9, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.2, -1.9, 0.075], material: block}
+  - {center: [3.2, -1.9, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, -1.7, 0.075], material: block}
+  - {center: [3.2, -1.7, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, -1.5, 0.075], material: block}
+  - {center: [3.2, -1.5, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, -1.3, 0.075], material: block_dark}
+  - {center: [3.2, -1.3, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, -1.1, 0.075], material: block_dark}
+  - {center: [3.2, -1.1, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, -0.9, 0.075], material: block}
+  - {center: [3.2, -0.9, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, -0.7, 0.075], material: block_dark}
+  - {center: [3.2, -0.7, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, -0.5, 0.075], material: block_dark}
+  - {center: [3.2, -0.5, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, -0.3, 0.075], material: block_dark}
+  - {center: [3.2, -0.3, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, -0.1, 0.075], material: block_dark}
+  - {center: [3.2, -0.1, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, 0.1, 0.075], material: block}
+  - {center: [3.2, 0.1, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, 0.3, 0.075], material: block}
+  - {center: [3.2, 0.3, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, 0.5, 0.075], material: block}
+  - {center: [3.2, 0.5, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, 0.7, 0.075], material: block}
+  - {center: [3.2, 0.7, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, 0.9, 0.075], material: block}
+  - {center: [3.2, 0.9, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.2, 1.1, 0.075], material: block}
+  - {center: [3.2, 1.1, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, 1.3, 0.075], material: block}
+  - {center: [3.2, 1.3, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, 1.5, 0.075], material: block}
+  - {center: [3.2, 1.5, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, 1.7, 0.075], material: block}
+  - {center: [3.2, 1.7, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.2, 1.9, 0.075], material: block}
+  - {center: [3.2, 1.9, 0.2742], pitch_deg: -15, material: block}
+  - {center: [3.6, -1.9, 0.075], material: block_dark}
+  - {center: [3.6, -1.9, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, -1.7, 0.075], material: block_dark}
+  - {center: [3.6, -1.7, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, -1.5, 0.075], material: block_dark}
+  - {center: [3.6, -1.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, -1.3, 0.075], material: block}
+  - {center: [3.6, -1.3, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, -1.1, 0.075], material: block}
+  - {center: [3.6, -1.1, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, -0.9, 0.075], material: block_dark}
+  - {center: [3.6, -0.9, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, -0.7, 0.075], material: block}
+  - {center: [3.6, -0.7, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, -0.5, 0.075], material: block}
+  - {center: [3.6, -0.5, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, -0.3, 0.075], material: block}
+  - {center: [3.6, -0.3, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, -0.1, 0.075], material: block}
+  - {center: [3.6, -0.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, 0.1, 0.075], material: block_dark}
+  - {center: [3.6, 0.1, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, 0.3, 0.075], material: block_dark}
+  - {center: [3.6, 0.3, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, 0.5, 0.075], material: block_dark}
+  - {center: [3.6, 0.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, 0.7, 0.075], material: block_dark}
+  - {center: [3.6, 0.7, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, 0.9, 0.075], material: block_dark}
+  - {center: [3.6, 0.9, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [3.6, 1.1, 0.075], material: block_dark}
+  - {center: [3.6, 1.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, 1.3, 0.075], material: block_dark}
+  - {center: [3.6, 1.3, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, 1.5, 0.075], material: block_dark}
+  - {center: [3.6, 1.5, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, 1.7, 0.075], material: block_dark}
+  - {center: [3.6, 1.7, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [3.6, 1.9, 0.075], material: block_dark}
+  - {center: [3.6, 1.9, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [4, -1.9, 0.075], material: block}
+  - {center: [4, -1.9, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -1.7, 0.075], material: block}
+  - {center: [4, -1.7, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -1.5, 0.075], material: block}
+  - {center: [4, -1.5, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -1.3, 0.075], material: block_dark}
+  - {center: [4, -1.3, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -1.1, 0.075], material: block_dark}
+  - {center: [4, -1.1, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -0.9, 0.075], material: block}
+  - {center: [4, -0.9, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -0.7, 0.075], material: block_dark}
+  - {center: [4, -0.7, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -0.5, 0.075], material: block_dark}
+  - {center: [4, -0.5, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -0.3, 0.075], material: block_dark}
+  - {center: [4, -0.3, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, -0.1, 0.075], material: block_dark}
+  - {center: [4, -0.1, 0.2483], roll_deg: -15, material: block}
+  - {center: [4, 0.1, 0.075], material: block}
+  - {center: [4, 0.1, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 0.3, 0.075], material: block}
+  - {center: [4, 0.3, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 0.5, 0.075], material: block}
+  - {center: [4, 0.5, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 0.7, 0.075], material: block}
+  - {center: [4, 0.7, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 0.9, 0.075], material: block}
+  - {center: [4, 0.9, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 1.1, 0.075], material: block}
+  - {center: [4, 1.1, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 1.3, 0.075], material: block}
+  - {center: [4, 1.3, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 1.5, 0.075], material: block}
+  - {center: [4, 1.5, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 1.7, 0.075], material: block}
+  - {center: [4, 1.7, 0.2483], roll_deg: 15, material: block}
+  - {center: [4, 1.9, 0.075], material: block}
+  - {center: [4, 1.9, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, -1.9, 0.075], material: block}
+  - {center: [4.4, -1.9, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -1.7, 0.075], material: block}
+  - {center: [4.4, -1.7, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -1.5, 0.075], material: block}
+  - {center: [4.4, -1.5, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -1.3, 0.075], material: block_dark}
+  - {center: [4.4, -1.3, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -1.1, 0.075], material: block_dark}
+  - {center: [4.4, -1.1, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -0.9, 0.075], material: block}
+  - {center: [4.4, -0.9, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -0.7, 0.075], material: block_dark}
+  - {center: [4.4, -0.7, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -0.5, 0.075], material: block_dark}
+  - {center: [4.4, -0.5, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -0.3, 0.075], material: block_dark}
+  - {center: [4.4, -0.3, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, -0.1, 0.075], material: block_dark}
+  - {center: [4.4, -0.1, 0.2483], roll_deg: -15, material: block}
+  - {center: [4.4, 0.1, 0.075], material: block}
+  - {center: [4.4, 0.1, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 0.3, 0.075], material: block}
+  - {center: [4.4, 0.3, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 0.5, 0.075], material: block}
+  - {center: [4.4, 0.5, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 0.7, 0.075], material: block}
+  - {center: [4.4, 0.7, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 0.9, 0.075], material: block}
+  - {center: [4.4, 0.9, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 1.1, 0.075], material: block}
+  - {center: [4.4, 1.1, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 1.3, 0.075], material: block}
+  - {center: [4.4, 1.3, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 1.5, 0.075], material: block}
+  - {center: [4.4, 1.5, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 1.7, 0.075], material: block}
+  - {center: [4.4, 1.7, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.4, 1.9, 0.075], material: block}
+  - {center: [4.4, 1.9, 0.2483], roll_deg: 15, material: block}
+  - {center: [4.8, -1.9, 0.075], material: block_dark}
+  - {center: [4.8, -1.9, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -1.7, 0.075], material: block_dark}
+  - {center: [4.8, -1.7, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -1.5, 0.075], material: block_dark}
+  - {center: [4.8, -1.5, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -1.3, 0.075], material: block}
+  - {center: [4.8, -1.3, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -1.1, 0.075], material: block}
+  - {center: [4.8, -1.1, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -0.9, 0.075], material: block_dark}
+  - {center: [4.8, -0.9, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -0.7, 0.075], material: block}
+  - {center: [4.8, -0.7, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -0.5, 0.075], material: block}
+  - {center: [4.8, -0.5, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -0.3, 0.075], material: block}
+  - {center: [4.8, -0.3, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, -0.1, 0.075], material: block}
+  - {center: [4.8, -0.1, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.8, 0.1, 0.075], material: block_dark}
+  - {center: [4.8, 0.1, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 0.3, 0.075], material: block_dark}
+  - {center: [4.8, 0.3, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 0.5, 0.075], material: block_dark}
+  - {center: [4.8, 0.5, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 0.7, 0.075], material: block_dark}
+  - {center: [4.8, 0.7, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 0.9, 0.075], material: block_dark}
+  - {center: [4.8, 0.9, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 1.1, 0.075], material: block_dark}
+  - {center: [4.8, 1.1, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 1.3, 0.075], material: block_dark}
+  - {center: [4.8, 1.3, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 1.5, 0.075], material: block_dark}
+  - {center: [4.8, 1.5, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 1.7, 0.075], material: block_dark}
+  - {center: [4.8, 1.7, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.8, 1.9, 0.075], material: block_dark}
+  - {center: [4.8, 1.9, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, -1.9, 0.075], material: block_dark}
+  - {center: [5.2, -1.9, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -1.7, 0.075], material: block_dark}
+  - {center: [5.2, -1.7, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -1.5, 0.075], material: block_dark}
+  - {center: [5.2, -1.5, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -1.3, 0.075], material: block}
+  - {center: [5.2, -1.3, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -1.1, 0.075], material: block}
+  - {center: [5.2, -1.1, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -0.9, 0.075], material: block_dark}
+  - {center: [5.2, -0.9, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -0.7, 0.075], material: block}
+  - {center: [5.2, -0.7, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -0.5, 0.075], material: block}
+  - {center: [5.2, -0.5, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -0.3, 0.075], material: block}
+  - {center: [5.2, -0.3, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, -0.1, 0.075], material: block}
+  - {center: [5.2, -0.1, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [5.2, 0.1, 0.075], material: block_dark}
+  - {center: [5.2, 0.1, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 0.3, 0.075], material: block_dark}
+  - {center: [5.2, 0.3, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 0.5, 0.075], material: block_dark}
+  - {center: [5.2, 0.5, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 0.7, 0.075], material: block_dark}
+  - {center: [5.2, 0.7, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 0.9, 0.075], material: block_dark}
+  - {center: [5.2, 0.9, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 1.1, 0.075], material: block_dark}
+  - {center: [5.2, 1.1, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 1.3, 0.075], material: block_dark}
+  - {center: [5.2, 1.3, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 1.5, 0.075], material: block_dark}
+  - {center: [5.2, 1.5, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 1.7, 0.075], material: block_dark}
+  - {center: [5.2, 1.7, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.2, 1.9, 0.075], material: block_dark}
+  - {center: [5.2, 1.9, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [5.6, -1.9, 0.075], material: block_dark}
+  - {center: [5.6, -1.9, 0.225], material: block}
+  - {center: [5.6, -1.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, -1.7, 0.075], material: block_dark}
+  - {center: [5.6, -1.7, 0.225], material: block}
+  - {center: [5.6, -1.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, -1.5, 0.075], material: block_dark}
+  - {center: [5.6, -1.5, 0.225], material: block}
+  - {center: [5.6, -1.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, -1.3, 0.075], material: block}
+  - {center: [5.6, -1.3, 0.225], material: block_dark}
+  - {center: [5.6, -1.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, -1.1, 0.075], material: block}
+  - {center: [5.6, -1.1, 0.225], material: block_dark}
+  - {center: [5.6, -1.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, -0.9, 0.075], material: block_dark}
+  - {center: [5.6, -0.9, 0.225], material: block}
+  - {center: [5.6, -0.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, -0.7, 0.075], material: block}
+  - {center: [5.6, -0.7, 0.225], material: block_dark}
+  - {center: [5.6, -0.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, -0.5, 0.075], material: block}
+  - {center: [5.6, -0.5, 0.225], material: block_dark}
+  - {center: [5.6, -0.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, -0.3, 0.075], material: block}
+  - {center: [5.6, -0.3, 0.225], material: block_dark}
+  - {center: [5.6, -0.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, -0.1, 0.075], material: block}
+  - {center: [5.6, -0.1, 0.225], material: block_dark}
+  - {center: [5.6, -0.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, 0.1, 0.075], material: block_dark}
+  - {center: [5.6, 0.1, 0.225], material: block}
+  - {center: [5.6, 0.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, 0.3, 0.075], material: block_dark}
+  - {center: [5.6, 0.3, 0.225], material: block}
+  - {center: [5.6, 0.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, 0.5, 0.075], material: block_dark}
+  - {center: [5.6, 0.5, 0.225], material: block}
+  - {center: [5.6, 0.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, 0.7, 0.075], material: block_dark}
+  - {center: [5.6, 0.7, 0.225], material: block}
+  - {center: [5.6, 0.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, 0.9, 0.075], material: block_dark}
+  - {center: [5.6, 0.9, 0.225], material: block}
+  - {center: [5.6, 0.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [5.6, 1.1, 0.075], material: block_dark}
+  - {center: [5.6, 1.1, 0.225], material: block}
+  - {center: [5.6, 1.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, 1.3, 0.075], material: block_dark}
+  - {center: [5.6, 1.3, 0.225], material: block}
+  - {center: [5.6, 1.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, 1.5, 0.075], material: block_dark}
+  - {center: [5.6, 1.5, 0.225], material: block}
+  - {center: [5.6, 1.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, 1.7, 0.075], material: block_dark}
+  - {center: [5.6, 1.7, 0.225], material: block}
+  - {center: [5.6, 1.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [5.6, 1.9, 0.075], material: block_dark}
+  - {center: [5.6, 1.9, 0.225], material: block}
+  - {center: [5.6, 1.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, -1.9, 0.075], material: block_dark}
+  - {center: [6, -1.9, 0.225], material: block}
+  - {center: [6, -1.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, -1.7, 0.075], material: block_dark}
+  - {center: [6, -1.7, 0.225], material: block}
+  - {center: [6, -1.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, -1.5, 0.075], material: block_dark}
+  - {center: [6, -1.5, 0.225], material: block}
+  - {center: [6, -1.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, -1.3, 0.075], material: block}
+  - {center: [6, -1.3, 0.225], material: block_dark}
+  - {center: [6, -1.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, -1.1, 0.075], material: block}
+  - {center: [6, -1.1, 0.225], material: block_dark}
+  - {center: [6, -1.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, -0.9, 0.075], material: block_dark}
+  - {center: [6, -0.9, 0.225], material: block}
+  - {center: [6, -0.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, -0.7, 0.075], material: block}
+  - {center: [6, -0.7, 0.225], material: block_dark}
+  - {center: [6, -0.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, -0.5, 0.075], material: block}
+  - {center: [6, -0.5, 0.225], material: block_dark}
+  - {center: [6, -0.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, -0.3, 0.075], material: block}
+  - {center: [6, -0.3, 0.225], material: block_dark}
+  - {center: [6, -0.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, -0.1, 0.075], material: block}
+  - {center: [6, -0.1, 0.225], material: block_dark}
+  - {center: [6, -0.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, 0.1, 0.075], material: block_dark}
+  - {center: [6, 0.1, 0.225], material: block}
+  - {center: [6, 0.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, 0.3, 0.075], material: block_dark}
+  - {center: [6, 0.3, 0.225], material: block}
+  - {center: [6, 0.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, 0.5, 0.075], material: block_dark}
+  - {center: [6, 0.5, 0.225], material: block}
+  - {center: [6, 0.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, 0.7, 0.075], material: block_dark}
+  - {center: [6, 0.7, 0.225], material: block}
+  - {center: [6, 0.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, 0.9, 0.075], material: block_dark}
+  - {center: [6, 0.9, 0.225], material: block}
+  - {center: [6, 0.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6, 1.1, 0.075], material: block_dark}
+  - {center: [6, 1.1, 0.225], material: block}
+  - {center: [6, 1.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, 1.3, 0.075], material: block_dark}
+  - {center: [6, 1.3, 0.225], material: block}
+  - {center: [6, 1.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, 1.5, 0.075], material: block_dark}
+  - {center: [6, 1.5, 0.225], material: block}
+  - {center: [6, 1.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, 1.7, 0.075], material: block_dark}
+  - {center: [6, 1.7, 0.225], material: block}
+  - {center: [6, 1.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6, 1.9, 0.075], material: block_dark}
+  - {center: [6, 1.9, 0.225], material: block}
+  - {center: [6, 1.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, -1.9, 0.075], material: block_dark}
+  - {center: [6.4, -1.9, 0.225], material: block}
+  - {center: [6.4, -1.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, -1.7, 0.075], material: block_dark}
+  - {center: [6.4, -1.7, 0.225], material: block}
+  - {center: [6.4, -1.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, -1.5, 0.075], material: block_dark}
+  - {center: [6.4, -1.5, 0.225], material: block}
+  - {center: [6.4, -1.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, -1.3, 0.075], material: block}
+  - {center: [6.4, -1.3, 0.225], material: block_dark}
+  - {center: [6.4, -1.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, -1.1, 0.075], material: block}
+  - {center: [6.4, -1.1, 0.225], material: block_dark}
+  - {center: [6.4, -1.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, -0.9, 0.075], material: block_dark}
+  - {center: [6.4, -0.9, 0.225], material: block}
+  - {center: [6.4, -0.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, -0.7, 0.075], material: block}
+  - {center: [6.4, -0.7, 0.225], material: block_dark}
+  - {center: [6.4, -0.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, -0.5, 0.075], material: block}
+  - {center: [6.4, -0.5, 0.225], material: block_dark}
+  - {center: [6.4, -0.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, -0.3, 0.075], material: block}
+  - {center: [6.4, -0.3, 0.225], material: block_dark}
+  - {center: [6.4, -0.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, -0.1, 0.075], material: block}
+  - {center: [6.4, -0.1, 0.225], material: block_dark}
+  - {center: [6.4, -0.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, 0.1, 0.075], material: block_dark}
+  - {center: [6.4, 0.1, 0.225], material: block}
+  - {center: [6.4, 0.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, 0.3, 0.075], material: block_dark}
+  - {center: [6.4, 0.3, 0.225], material: block}
+  - {center: [6.4, 0.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, 0.5, 0.075], material: block_dark}
+  - {center: [6.4, 0.5, 0.225], material: block}
+  - {center: [6.4, 0.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, 0.7, 0.075], material: block_dark}
+  - {center: [6.4, 0.7, 0.225], material: block}
+  - {center: [6.4, 0.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, 0.9, 0.075], material: block_dark}
+  - {center: [6.4, 0.9, 0.225], material: block}
+  - {center: [6.4, 0.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.4, 1.1, 0.075], material: block_dark}
+  - {center: [6.4, 1.1, 0.225], material: block}
+  - {center: [6.4, 1.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, 1.3, 0.075], material: block_dark}
+  - {center: [6.4, 1.3, 0.225], material: block}
+  - {center: [6.4, 1.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, 1.5, 0.075], material: block_dark}
+  - {center: [6.4, 1.5, 0.225], material: block}
+  - {center: [6.4, 1.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, 1.7, 0.075], material: block_dark}
+  - {center: [6.4, 1.7, 0.225], material: block}
+  - {center: [6.4, 1.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.4, 1.9, 0.075], material: block_dark}
+  - {center: [6.4, 1.9, 0.225], material: block}
+  - {center: [6.4, 1.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, -1.9, 0.075], material: block_dark}
+  - {center: [6.8, -1.9, 0.225], material: block}
+  - {center: [6.8, -1.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, -1.7, 0.075], material: block_dark}
+  - {center: [6.8, -1.7, 0.225], material: block}
+  - {center: [6.8, -1.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, -1.5, 0.075], material: block_dark}
+  - {center: [6.8, -1.5, 0.225], material: block}
+  - {center: [6.8, -1.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, -1.3, 0.075], material: block}
+  - {center: [6.8, -1.3, 0.225], material: block_dark}
+  - {center: [6.8, -1.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, -1.1, 0.075], material: block}
+  - {center: [6.8, -1.1, 0.225], material: block_dark}
+  - {center: [6.8, -1.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, -0.9, 0.075], material: block_dark}
+  - {center: [6.8, -0.9, 0.225], material: block}
+  - {center: [6.8, -0.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, -0.7, 0.075], material: block}
+  - {center: [6.8, -0.7, 0.225], material: block_dark}
+  - {center: [6.8, -0.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, -0.5, 0.075], material: block}
+  - {center: [6.8, -0.5, 0.225], material: block_dark}
+  - {center: [6.8, -0.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, -0.3, 0.075], material: block}
+  - {center: [6.8, -0.3, 0.225], material: block_dark}
+  - {center: [6.8, -0.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, -0.1, 0.075], material: block}
+  - {center: [6.8, -0.1, 0.225], material: block_dark}
+  - {center: [6.8, -0.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, 0.1, 0.075], material: block_dark}
+  - {center: [6.8, 0.1, 0.225], material: block}
+  - {center: [6.8, 0.1, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, 0.3, 0.075], material: block_dark}
+  - {center: [6.8, 0.3, 0.225], material: block}
+  - {center: [6.8, 0.3, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, 0.5, 0.075], material: block_dark}
+  - {center: [6.8, 0.5, 0.225], material: block}
+  - {center: [6.8, 0.5, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, 0.7, 0.075], material: block_dark}
+  - {center: [6.8, 0.7, 0.225], material: block}
+  - {center: [6.8, 0.7, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, 0.9, 0.075], material: block_dark}
+  - {center: [6.8, 0.9, 0.225], material: block}
+  - {center: [6.8, 0.9, 0.4242], pitch_deg: -15, material: block}
+  - {center: [6.8, 1.1, 0.075], material: block_dark}
+  - {center: [6.8, 1.1, 0.225], material: block}
+  - {center: [6.8, 1.1, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, 1.3, 0.075], material: block_dark}
+  - {center: [6.8, 1.3, 0.225], material: block}
+  - {center: [6.8, 1.3, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, 1.5, 0.075], material: block_dark}
+  - {center: [6.8, 1.5, 0.225], material: block}
+  - {center: [6.8, 1.5, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, 1.7, 0.075], material: block_dark}
+  - {center: [6.8, 1.7, 0.225], material: block}
+  - {center: [6.8, 1.7, 0.4242], pitch_deg: 15, material: block}
+  - {center: [6.8, 1.9, 0.075], material: block_dark}
+  - {center: [6.8, 1.9, 0.225], material: block}
+  - {center: [6.8, 1.9, 0.4242], pitch_deg: 15, material: block}
+  - {center: [7.2, -1.9, 0.075], material: block_dark}
+  - {center: [7.2, -1.9, 0.225], material: block}
+  - {center: [7.2, -1.7, 0.075], material: block_dark}
+  - {center: [7.2, -1.7, 0.225], material: block}
+  - {center: [7.2, -1.5, 0.075], material: block_dark}
+  - {center: [7.2, -1.5, 0.225], material: block}
+  - {center: [7.2, -1.3, 0.075], material: block}
+  - {center: [7.2, -1.3, 0.225], material: block_dark}
+  - {center: [7.2, -1.1, 0.075], material: block}
+  - {center: [7.2, -1.1, 0.225], material: block_dark}
+  - {center: [7.2, -0.9, 0.075], material: block_dark}
+  - {center: [7.2, -0.9, 0.225], material: block}
+  - {center: [7.2, -0.7, 0.075], material: block}
+  - {center: [7.2, -0.7, 0.225], material: block_dark}
+  - {center: [7.2, -0.5, 0.075], material: block}
+  - {center: [7.2, -0.5, 0.225], material: block_dark}
+  - {center: [7.2, -0.3, 0.075], material: block}
+  - {center: [7.2, -0.3, 0.225], material: block_dark}
+  - {center: [7.2, -0.1, 0.075], material: block}
+  - {center: [7.2, -0.1, 0.225], material: block_dark}
+  - {center: [7.2, 0.1, 0.075], material: block_dark}
+  - {center: [7.2, 0.1, 0.225], material: block}
+  - {center: [7.2, 0.3, 0.075], material: block_dark}
+  - {center: [7.2, 0.3, 0.225], material: block}
+  - {center: [7.2, 0.5, 0.075], material: block_dark}
+  - {center: [7.2, 0.5, 0.225], material: block}
+  - {center: [7.2, 0.7, 0.075], material: block_dark}
+  - {center: [7.2, 0.7, 0.225], material: block}
+  - {center: [7.2, 0.9, 0.075], material: block_dark}
+  - {center: [7.2, 0.9, 0.225], material: block}
+  - {center: [7.2, 1.1, 0.075], material: block_dark}
+  - {center: [7.2, 1.1, 0.225], material: block}
+  - {center: [7.2, 1.3, 0.075], material: block_dark}
+  - {center: [7.2, 1.3, 0.225], material: block}
+  - {center: [7.2, 1.5, 0.075], material: block_dark}
+  - {center: [7.2, 1.5, 0.225], material: block}
+  - {center: [7.2, 1.7, 0.075], material: block_dark}
+  - {center: [7.2, 1.7, 0.225], material: block}
+  - {center: [7.2, 1.9, 0.075], material: block_dark}
+  - {center: [7.2, 1.9, 0.225], material: block}
+  - {center: [7.6, -1.9, 0.075], material: block_dark}
+  - {center: [7.6, -1.9, 0.225], material: block}
+  - {center: [7.6, -1.7, 0.075], material: block_dark}
+  - {center: [7.6, -1.7, 0.225], material: block}
+  - {center: [7.6, -1.5, 0.075], material: block_dark}
+  - {center: [7.6, -1.5, 0.225], material: block}
+  - {center: [7.6, -1.3, 0.075], material: block}
+  - {center: [7.6, -1.3, 0.225], material: block_dark}
+  - {center: [7.6, -1.1, 0.075], material: block}
+  - {center: [7.6, -1.1, 0.225], material: block_dark}
+  - {center: [7.6, -0.9, 0.075], material: block_dark}
+  - {center: [7.6, -0.9, 0.225], material: block}
+  - {center: [7.6, -0.7, 0.075], material: block}
+  - {center: [7.6, -0.7, 0.225], material: block_dark}
+  - {center: [7.6, -0.5, 0.075], material: block}
+  - {center: [7.6, -0.5, 0.225], material: block_dark}
+  - {center: [7.6, -0.3, 0.075], material: block}
+  - {center: [7.6, -0.3, 0.225], material: block_dark}
+  - {center: [7.6, -0.1, 0.075], material: block}
+  - {center: [7.6, -0.1, 0.225], material: block_dark}
+  - {center: [7.6, 0.1, 0.075], material: block_dark}
+  - {center: [7.6, 0.1, 0.225], material: block}
+  - {center: [7.6, 0.3, 0.075], material: block_dark}
+  - {center: [7.6, 0.3, 0.225], material: block}
+  - {center: [7.6, 0.5, 0.075], material: block_dark}
+  - {center: [7.6, 0.5, 0.225], material: block}
+  - {center: [7.6, 0.7, 0.075], material: block_dark}
+  - {center: [7.6, 0.7, 0.225], material: block}
+  - {center: [7.6, 0.9, 0.075], material: block_dark}
+  - {center: [7.6, 0.9, 0.225], material: block}
+  - {center: [7.6, 1.1, 0.075], material: block_dark}
+  - {center: [7.6, 1.1, 0.225], material: block}
+  - {center: [7.6, 1.3, 0.075], material: block_dark}
+  - {center: [7.6, 1.3, 0.225], material: block}
+  - {center: [7.6, 1.5, 0.075], material: block_dark}
+  - {center: [7.6, 1.5, 0.225], material: block}
+  - {center: [7.6, 1.7, 0.075], material: block_dark}
+  - {center: [7.6, 1.7, 0.225], material: block}
+  - {center: [7.6, 1.9, 0.075], material: block_dark}
+  - {center: [7.6, 1.9, 0.225], material: block}
+  - {center: [8, -1.9, 0.075], material: block_dark}
+  - {center: [8, -1.7, 0.075], material: block_dark}
+  - {center: [8, -1.5, 0.075], material: block_dark}
+  - {center: [8, -1.3, 0.075], material: block}
+  - {center: [8, -1.1, 0.075], material: block}
+  - {center: [8, -0.9, 0.075], material: block_dark}
+  - {center: [8, -0.7, 0.075], material: block}
+  - {center: [8, -0.5, 0.075], material: block}
+  - {center: [8, -0.3, 0.075], material: block}
+  - {center: [8, -0.1, 0.075], material: block}
+  - {center: [8, 0.1, 0.075], material: block_dark}
+  - {center: [8, 0.3, 0.075], material: block_dark}
+  - {center: [8, 0.5, 0.075], material: block_dark}
+  - {center: [8, 0.7, 0.075], material: block_dark}
+  - {center: [8, 0.9, 0.075], material: block_dark}
+  - {center: [8, 1.1, 0.075], material: block_dark}
+  - {center: [8, 1.3, 0.075], material: block_dark}
+  - {center: [8, 1.5, 0.075], material: block_dark}
+  - {center: [8, 1.7, 0.075], material: block_dark}
+  - {center: [8, 1.9, 0.075], material: block_dark}
+  - {center: [8.4, -1.9, 0.075], material: block_dark}
+  - {center: [8.4, -1.7, 0.075], material: block_dark}
+  - {center: [8.4, -1.5, 0.075], material: block_dark}
+  - {center: [8.4, -1.3, 0.075], material: block}
+  - {center: [8.4, -1.1, 0.075], material: block}
+  - {center: [8.4, -0.9, 0.075], material: block_dark}
+  - {center: [8.4, -0.7, 0.075], material: block}
+  - {center: [8.4, -0.5, 0.075], material: block}
+  - {center: [8.4, -0.3, 0.075], material: block}
+  - {center: [8.4, -0.1, 0.075], material: block}
+  - {center: [8.4, 0.1, 0.075], material: block_dark}
+  - {center: [8.4, 0.3, 0.075], material: block_dark}
+  - {center: [8.4, 0.5, 0.075], material: block_dark}
+  - {center: [8.4, 0.7, 0.075], material: block_dark}
+  - {center: [8.4, 0.9, 0.075], material: block_dark}
+  - {center: [8.4, 1.1, 0.075], material: block_dark}
+  - {center: [8.4, 1.3, 0.075], material: block_dark}
+  - {center: [8.4, 1.5, 0.075], material: block_dark}
+  - {center: [8.4, 1.7, 0.075], material: block_dark}
+  - {center: [8.4, 1.9, 0.075], material: block_dark}

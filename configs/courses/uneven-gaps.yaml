@@ -1,0 +1,139 @@
+# Uneven terrain with gaps (paper Fig. 8): a climb, uneven and tilted steps, cracks and gaps; 14 rows over about 5.5 m.
+footfall_course: 1
+name: uneven-gaps
+description: "Uneven terrain with gaps (paper Fig. 8): a climb, uneven and tilted steps, cracks and gaps; 14 rows over about 5.5 m."
+floor: {height_m: 0.0, material: floor}
+materials:
+  floor: {texture: gravel, contrast: 0.55, color: [0.5, 0.5, 0.5], scale_m: 0.03}
+  block: {texture: concrete, contrast: 0.6, color: [0.62, 0.62, 0.62], scale_m: 0.03}
+  block_dark: {texture: concrete, contrast: 0.55, color: [0.46, 0.46, 0.46], scale_m: 0.025}
+block_size_m: [0.40, 0.20, 0.15]
+start: {xy: [0.0, 0.0], yaw_deg: 0.0}
+goal_x_m: 7.48
+boxes:
+  - {center: [0.8, -0.5, 0.075], material: block_dark}
+  - {center: [0.8, -0.3, 0.075], material: block_dark}
+  - {center: [0.8, -0.1, 0.075], material: block}
+  - {center: [0.8, 0.1, 0.075], material: block_dark}
+  - {center: [0.8, 0.3, 0.075], material: block_dark}
+  - {center: [0.8, 0.5, 0.075], material: block_dark}
+  - {center: [1.22, -0.5, 0.075], material: block_dark}
+  - {center: [1.22, -0.5, 0.225], material: block}
+  - {center: [1.22, -0.3, 0.075], material: block_dark}
+  - {center: [1.22, -0.3, 0.225], material: block}
+  - {center: [1.22, -0.1, 0.075], material: block}
+  - {center: [1.22, -0.1, 0.225], material: block_dark}
+  - {center: [1.22, 0.1, 0.075], material: block_dark}
+  - {center: [1.22, 0.1, 0.225], material: block}
+  - {center: [1.22, 0.3, 0.075], material: block_dark}
+  - {center: [1.22, 0.3, 0.225], material: block}
+  - {center: [1.22, 0.5, 0.075], material: block_dark}
+  - {center: [1.22, 0.5, 0.225], material: block}
+  - {center: [1.65, -0.5, 0.075], material: block_dark}
+  - {center: [1.65, -0.5, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [1.65, -0.3, 0.075], material: block_dark}
+  - {center: [1.65, -0.3, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [1.65, -0.1, 0.075], material: block}
+  - {center: [1.65, -0.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [1.65, 0.1, 0.075], material: block_dark}
+  - {center: [1.65, 0.1, 0.225], material: block}
+  - {center: [1.65, 0.3, 0.075], material: block_dark}
+  - {center: [1.65, 0.3, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [1.65, 0.5, 0.075], material: block_dark}
+  - {center: [1.65, 0.5, 0.2742], pitch_deg: -15, material: block_dark}
+  - {center: [2.15, -0.5, 0.075], material: block}
+  - {center: [2.15, -0.5, 0.225], material: block_dark}
+  - {center: [2.15, -0.3, 0.075], material: block}
+  - {center: [2.15, -0.3, 0.225], material: block_dark}
+  - {center: [2.15, -0.1, 0.075], material: block_dark}
+  - {center: [2.15, -0.1, 0.225], material: block}
+  - {center: [2.15, 0.1, 0.075], material: block}
+  - {center: [2.15, 0.1, 0.225], material: block_dark}
+  - {center: [2.15, 0.3, 0.075], material: block}
+  - {center: [2.15, 0.3, 0.225], material: block_dark}
+  - {center: [2.15, 0.5, 0.075], material: block}
+  - {center: [2.15, 0.5, 0.225], material: block_dark}
+  - {center: [2.57, -0.5, 0.075], material: block}
+  - {center: [2.57, -0.5, 0.2742], pitch_deg: 15, material: block}
+  - {center: [2.57, -0.3, 0.075], material: block}
+  - {center: [2.57, -0.3, 0.225], material: block_dark}
+  - {center: [2.57, -0.1, 0.075], material: block_dark}
+  - {center: [2.57, -0.1, 0.2483], roll_deg: -15, material: block}
+  - {center: [2.57, 0.1, 0.075], material: block}
+  - {center: [2.57, 0.1, 0.2483], roll_deg: 15, material: block}
+  - {center: [2.57, 0.3, 0.075], material: block}
+  - {center: [2.57, 0.3, 0.225], material: block_dark}
+  - {center: [2.57, 0.5, 0.075], material: block}
+  - {center: [2.57, 0.5, 0.2742], pitch_deg: 15, material: block}
+  - {center: [3.09, -0.5, 0.075], material: block_dark}
+  - {center: [3.09, -0.3, 0.075], material: block_dark}
+  - {center: [3.09, -0.1, 0.075], material: block}
+  - {center: [3.09, 0.1, 0.075], material: block_dark}
+  - {center: [3.09, 0.3, 0.075], material: block_dark}
+  - {center: [3.09, 0.5, 0.075], material: block_dark}
+  - {center: [3.53, -0.5, 0.075], material: block}
+  - {center: [3.53, -0.3, 0.1242], pitch_deg: -15, material: block_dark}
+  - {center: [3.53, -0.1, 0.0983], roll_deg: 15, material: block_dark}
+  - {center: [3.53, 0.1, 0.0983], roll_deg: -15, material: block_dark}
+  - {center: [3.53, 0.3, 0.1242], pitch_deg: -15, material: block_dark}
+  - {center: [3.53, 0.5, 0.075], material: block}
+  - {center: [3.95, -0.5, 0.075], material: block}
+  - {center: [3.95, -0.5, 0.225], material: block_dark}
+  - {center: [3.95, -0.3, 0.075], material: block}
+  - {center: [3.95, -0.3, 0.225], material: block_dark}
+  - {center: [3.95, -0.1, 0.075], material: block_dark}
+  - {center: [3.95, -0.1, 0.225], material: block}
+  - {center: [3.95, 0.1, 0.075], material: block}
+  - {center: [3.95, 0.1, 0.225], material: block_dark}
+  - {center: [3.95, 0.3, 0.075], material: block}
+  - {center: [3.95, 0.3, 0.225], material: block_dark}
+  - {center: [3.95, 0.5, 0.075], material: block}
+  - {center: [3.95, 0.5, 0.225], material: block_dark}
+  - {center: [4.43, -0.5, 0.075], material: block_dark}
+  - {center: [4.43, -0.5, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.43, -0.3, 0.075], material: block_dark}
+  - {center: [4.43, -0.3, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.43, -0.1, 0.075], material: block}
+  - {center: [4.43, -0.1, 0.225], material: block_dark}
+  - {center: [4.43, 0.1, 0.075], material: block_dark}
+  - {center: [4.43, 0.1, 0.2742], pitch_deg: 15, material: block_dark}
+  - {center: [4.43, 0.3, 0.075], material: block_dark}
+  - {center: [4.43, 0.3, 0.2483], roll_deg: -15, material: block_dark}
+  - {center: [4.43, 0.5, 0.075], material: block_dark}
+  - {center: [4.43, 0.5, 0.2483], roll_deg: 15, material: block_dark}
+  - {center: [4.86, -0.5, 0.075], material: block_dark}
+  - {center: [4.86, -0.3, 0.075], material: block_dark}
+  - {center: [4.86, -0.1, 0.075], material: block}
+  - {center: [4.86, 0.1, 0.075], material: block_dark}
+  - {center: [4.86, 0.3, 0.075], material: block_dark}
+  - {center: [4.86, 0.5, 0.075], material: block_dark}
+  - {center: [5.38, -0.5, 0.1242], pitch_deg: 15, material: block_dark}
+  - {center: [5.38, -0.3, 0.0983], roll_deg: 15, material: block_dark}
+  - {center: [5.38, -0.1, 0.075], material: block_dark}
+  - {center: [5.38, 0.1, 0.1242], pitch_deg: -15, material: block_dark}
+  - {center: [5.38, 0.3, 0.075], material: block}
+  - {center: [5.38, 0.5, 0.0983], roll_deg: -15, material: block_dark}
+  - {center: [5.8, -0.5, 0.075], material: block_dark}
+  - {center: [5.8, -0.5, 0.225], material: block}
+  - {center: [5.8, -0.3, 0.075], material: block_dark}
+  - {center: [5.8, -0.3, 0.225], material: block}
+  - {center: [5.8, -0.1, 0.075], material: block}
+  - {center: [5.8, -0.1, 0.225], material: block_dark}
+  - {center: [5.8, 0.1, 0.075], material: block_dark}
+  - {center: [5.8, 0.1, 0.225], material: block}
+  - {center: [5.8, 0.3, 0.075], material: block_dark}
+  - {center: [5.8, 0.3, 0.225], material: block}
+  - {center: [5.8, 0.5, 0.075], material: block_dark}
+  - {center: [5.8, 0.5, 0.225], material: block}
+  - {center: [6.25, -0.5, 0.075], material: block_dark}
+  - {center: [6.25, -0.3, 0.0983], roll_deg: -15, material: block}
+  - {center: [6.25, -0.1, 0.1242], pitch_deg: -15, material: block}
+  - {center: [6.25, 0.1, 0.0983], roll_deg: 15, material: block}
+  - {center: [6.25, 0.3, 0.1242], pitch_deg: 15, material: block}
+  - {center: [6.25, 0.5, 0.075], material: block_dark}
+  - {center: [6.68, -0.5, 0.075], material: block_dark}
+  - {center: [6.68, -0.3, 0.075], material: block_dark}
+  - {center: [6.68, -0.1, 0.075], material: block}
+  - {center: [6.68, 0.1, 0.075], material: block_dark}
+  - {center: [6.68, 0.3, 0.075], material: block_dark}
+  - {center: [6.68, 0.5, 0.075], material: block_dark}
