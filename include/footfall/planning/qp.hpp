@@ -1,0 +1,63 @@
+#pragma once
+// Dense convex quadratic programming on Eigen (no QP library is packaged on Debian 12).
+//
+//   minimise 1/2 x^T H x + g^T x   subject to  Aeq x = beq,  Ain x <= bin
+//
+// with H symmetric positive definite. Solved by the dual active-set method of Goldfarb and
+// Idnani (Math. Programming 27, 1983): it starts at the unconstrained minimum and adds violated
+// constraints one at a time, keeping the iterate dual feasible, so the objective never decreases
+// and every intermediate value is a lower bound on the optimum. Branch-and-bound exploits this:
+// a solve can stop as soon as that bound exceeds the incumbent (QpOptions::cutoff).
+//
+// H is factorised once per QpFactor and reused for every node of a search, since only the
+// constraints change between nodes.
+
+#include <limits>
+
+#include <Eigen/Core>
+
+namespace footfall::planning {
+
+enum class QpStatus {
+  Optimal,
+  Infeasible,  ///< the constraints admit no point
+  Cutoff,      ///< the objective provably exceeds QpOptions::cutoff (solve stopped early)
+  IterationLimit,
+};
+
+const char* toString(QpStatus s);
+
+struct QpOptions {
+  double cutoff = std::numeric_limits<double>::infinity();  ///< stop once objective >= cutoff
+  double feasibility_tol = 1e-9;  ///< constraint violation accepted at the solution
+  int max_iterations = 0;         ///< 0: 10 * (variables + constraints)
+};
+
+struct QpResult {
+  QpStatus status = QpStatus::Infeasible;
+  Eigen::VectorXd x;
+  double objective = 0.0;  ///< 1/2 x^T H x + g^T x (at Cutoff: the lower bound reached)
+  int iterations = 0;
+};
+
+/// Cholesky factor of H kept for repeated solves with different constraints.
+class QpFactor {
+ public:
+  QpFactor() = default;
+  /// Throws Error(Numeric) if H is not symmetric positive definite.
+  explicit QpFactor(const Eigen::MatrixXd& H);
+  int size() const { return static_cast<int>(J_.rows()); }
+  const Eigen::MatrixXd& H() const { return H_; }
+  /// J = L^{-T} with H = L L^T, so that J J^T = H^{-1}.
+  const Eigen::MatrixXd& J() const { return J_; }
+
+ private:
+  Eigen::MatrixXd H_;
+  Eigen::MatrixXd J_;
+};
+
+QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::MatrixXd& Aeq,
+                 const Eigen::VectorXd& beq, const Eigen::MatrixXd& Ain, const Eigen::VectorXd& bin,
+                 const QpOptions& options = {});
+
+}  // namespace footfall::planning

@@ -1,0 +1,693 @@
+#include "formulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+#include "footfall/core/angles.hpp"
+#include "footfall/core/error.hpp"
+
+namespace footfall::planning::detail {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+
+// Vertices of {p in R^3 : A p <= b} by enumerating triples of rows (regions have few rows).
+std::vector<Eigen::Vector3d> polytopeVertices(const Eigen::Matrix<double, Eigen::Dynamic, 3>& A, const Eigen::VectorXd& b) {
+  std::vector<Eigen::Vector3d> out;
+  const int m = static_cast<int>(A.rows());
+  for (int i = 0; i < m; ++i)
+    for (int j = i + 1; j < m; ++j)
+      for (int k = j + 1; k < m; ++k) {
+        Eigen::Matrix3d M;
+        M.row(0) = A.row(i);
+        M.row(1) = A.row(j);
+        M.row(2) = A.row(k);
+        const double det = M.determinant();
+        if (std::abs(det) < 1e-12) continue;
+        const Eigen::Vector3d p = M.inverse() * Eigen::Vector3d(b(i), b(j), b(k));
+        if (((A * p - b).array() <= 1e-9 * (1.0 + b.array().abs())).all()) out.push_back(p);
+      }
+  return out;
+}
+
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  pts.erase(std::unique(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return (a - b).norm() < 1e-12; }), pts.end());
+  if (pts.size() < 3) return pts;
+  std::vector<Eigen::Vector2d> h(2 * pts.size());
+  std::size_t k = 0;
+  for (const auto& p : pts) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 1e-14) --k;
+    h[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 1e-14) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+namespace {
+double pointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double L2 = ab.squaredNorm();
+  const double t = L2 > 0 ? std::clamp((p - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+// True if some edge normal of P separates P from Q.
+bool separatedBy(const std::vector<Eigen::Vector2d>& P, const std::vector<Eigen::Vector2d>& Q) {
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const Eigen::Vector2d e = P[(i + 1) % P.size()] - P[i];
+    const Eigen::Vector2d nrm(e.y(), -e.x());
+    double pmax = -kInf, qmin = kInf;
+    for (const auto& p : P) pmax = std::max(pmax, nrm.dot(p));
+    for (const auto& q : Q) qmin = std::min(qmin, nrm.dot(q));
+    if (qmin > pmax) return true;
+  }
+  return false;
+}
+}  // namespace
+
+double polygonDistance(const std::vector<Eigen::Vector2d>& P, const std::vector<Eigen::Vector2d>& Q) {
+  if (P.empty() || Q.empty()) return kInf;
+  if (P.size() >= 3 && Q.size() >= 3 && !separatedBy(P, Q) && !separatedBy(Q, P)) return 0.0;
+  double d = kInf;
+  for (std::size_t i = 0; i < Q.size(); ++i)
+    for (const auto& p : P) d = std::min(d, pointSegmentDistance(p, Q[i], Q[(i + 1) % Q.size()]));
+  for (std::size_t i = 0; i < P.size(); ++i)
+    for (const auto& q : Q) d = std::min(d, pointSegmentDistance(q, P[i], P[(i + 1) % P.size()]));
+  return d;
+}
+
+Halfplanes hullRows(std::vector<Eigen::Vector2d> pts) {
+  Halfplanes hp;
+  const std::vector<Eigen::Vector2d> hull = convexHull(pts);
+  if (hull.size() >= 3) {
+    const int m = static_cast<int>(hull.size());
+    hp.N.resize(m, 2);
+    hp.h.resize(m);
+    for (int i = 0; i < m; ++i) {
+      const Eigen::Vector2d& a = hull[static_cast<std::size_t>(i)];
+      const Eigen::Vector2d& b = hull[static_cast<std::size_t>((i + 1) % m)];
+      Eigen::Vector2d nrm(b.y() - a.y(), a.x() - b.x());  // outward for a counter-clockwise hull
+      nrm.normalize();
+      hp.N.row(i) = nrm.transpose();
+      hp.h(i) = nrm.dot(a) + 1e-12;
+    }
+    return hp;
+  }
+  // Degenerate (a point or a segment): its bounding box, a valid if looser relaxation.
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(kInf), hi = Eigen::Vector2d::Constant(-kInf);
+  for (const auto& p : pts) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  hp.N.resize(4, 2);
+  hp.h.resize(4);
+  hp.N << 1, 0, -1, 0, 0, 1, 0, -1;
+  hp.h << hi.x(), -lo.x(), hi.y(), -lo.y();
+  return hp;
+}
+
+int Formulation::segmentOf(double yaw) const {
+  const int K = segments();
+  for (int q = 0; q < K - 1; ++q)
+    if (yaw <= breaks[static_cast<std::size_t>(q + 1)]) return q;
+  return K - 1;
+}
+
+Eigen::Vector2d Formulation::chordCosSin(double yaw) const {
+  const int q = segmentOf(yaw);
+  const auto& cl = cos_line[static_cast<std::size_t>(q)];
+  const auto& sl = sin_line[static_cast<std::size_t>(q)];
+  return {cl.x() * yaw + cl.y(), sl.x() * yaw + sl.y()};
+}
+
+Eigen::Vector2d Formulation::goalTarget(Side side) const {
+  const double sgn = side == Side::Left ? 1.0 : -1.0;
+  const double h = 0.5 * width_nominal * sgn;
+  return {goal.x() - std::sin(goal.z()) * h, goal.y() + std::cos(goal.z()) * h};
+}
+
+std::vector<int> Formulation::successorsOf(const std::vector<int>& from) const {
+  std::vector<char> mark(regions.size(), 0);
+  for (int r : from)
+    for (int t : regions[static_cast<std::size_t>(r)].successors) mark[static_cast<std::size_t>(t)] = 1;
+  std::vector<int> out;
+  for (std::size_t i = 0; i < mark.size(); ++i)
+    if (mark[i]) out.push_back(static_cast<int>(i));
+  return out;
+}
+
+std::vector<int> Formulation::allowedRegions(int k) const {
+  std::vector<int> cur;
+  for (const auto& r : regions)
+    if (r.from_stance) cur.push_back(r.index);
+  for (int j = 2; j <= k; ++j) cur = successorsOf(cur);
+  return cur;
+}
+
+Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& options) {
+  problem.validate();
+  options.robot.validate();
+  options.config.validate();
+  const PlanningConfig& cfg = options.config;
+  const StepLimits& lim = options.robot.step;
+  if (!(lim.width_min_m < lim.width_nominal_m && lim.width_nominal_m < lim.width_max_m))
+    fail(ErrorCategory::Config, "robot.step: need width_min_m < width_nominal_m < width_max_m for the reachability circles");
+
+  Formulation f;
+  f.max_steps = problem.max_steps;
+  // The foot that moves first: given, or the one on the goal's side of the current stance.
+  if (problem.first_side) {
+    f.first_side = *problem.first_side;
+  } else {
+    const Eigen::Vector2d mid = 0.5 * (problem.start_left.position.head<2>() + problem.start_right.position.head<2>());
+    const double mean_yaw = problem.start_right.yaw_rad + 0.5 * angleDifference(problem.start_left.yaw_rad, problem.start_right.yaw_rad);
+    const Eigen::Vector2d d = problem.goal_xy_yaw.head<2>() - mid;
+    const double lateral = -std::sin(mean_yaw) * d.x() + std::cos(mean_yaw) * d.y();
+    f.first_side = lateral < -1e-9 ? Side::Right : Side::Left;
+  }
+  f.stance = f.first_side == Side::Left ? problem.start_right : problem.start_left;
+  const Footstep& mover = f.first_side == Side::Left ? problem.start_left : problem.start_right;
+  f.stance_yaw = f.stance.yaw_rad;
+  f.goal = problem.goal_xy_yaw;
+  f.goal.z() = f.stance_yaw + angleDifference(problem.goal_xy_yaw.z(), f.stance_yaw);
+  const double mover_yaw = f.stance_yaw + angleDifference(mover.yaw_rad, f.stance_yaw);
+
+  f.width_nominal = lim.width_nominal_m;
+  f.yaw_out = lim.yaw_outward_max_rad;
+  f.yaw_in = lim.yaw_inward_max_rad;
+  f.step_up = lim.step_up_max_m;
+  f.step_down = lim.step_down_max_m;
+
+  // Reachability (Deits & Tedrake §III-C): two circles whose intersection (a lens) spans exactly
+  // width_min..width_max at the mid forward offset and forward_max / backward_max at the nominal
+  // width; the lens lies inside the step-limit box (docs/planner.md).
+  const double xc = 0.5 * (lim.forward_max_m - lim.backward_max_m);
+  const double half = 0.5 * (lim.forward_max_m + lim.backward_max_m);
+  const double d1 = lim.width_nominal_m - lim.width_min_m;
+  const double d2 = lim.width_max_m - lim.width_nominal_m;
+  const double r1 = (half * half + d1 * d1) / (2 * d1);
+  const double r2 = (half * half + d2 * d2) / (2 * d2);
+  f.circles[0] = {Eigen::Vector2d(xc, lim.width_min_m + r1), r1};
+  f.circles[1] = {Eigen::Vector2d(xc, lim.width_max_m - r2), r2};
+  // Farthest point of the lens from the stance foot: on one circle's boundary inside the other.
+  for (int i = 0; i < 2; ++i)
+    for (int t = 0; t < 3600; ++t) {
+      const Circle& c = f.circles[static_cast<std::size_t>(i)];
+      const Circle& o = f.circles[static_cast<std::size_t>(1 - i)];
+      const double a = 2 * kPi * t / 3600;
+      const Eigen::Vector2d p = c.centre + c.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+      if ((p - o.centre).norm() <= o.radius + 1e-9) f.reach_max = std::max(f.reach_max, p.norm());
+    }
+  f.reach_max += 1e-3;  // covers the sampling of the boundary
+  const int sides = cfg.model.polygon_sides;
+  f.facet_factor = std::cos(kPi / sides);
+  for (int m = 0; m < sides; ++m) f.directions.emplace_back(std::cos(2 * kPi * m / sides), std::sin(2 * kPi * m / sides));
+
+  // Cost weights.
+  for (int i = 0; i < 4; ++i) f.step_w(i) = cfg.step_weight * cfg.cost.step_axis_weights[static_cast<std::size_t>(i)];
+  f.goal_w = cfg.goal_weight;
+  f.goal_yaw_w = cfg.cost.goal_yaw_weight;
+  f.reg_w = cfg.cost.rotation_regularisation;
+  f.trim_cost = cfg.trim_cost;
+
+  // Regions.
+  double ryaw_lo = kInf, ryaw_hi = -kInf;
+  for (std::size_t i = 0; i < problem.regions.regions.size(); ++i) {
+    const SafeRegion& sr = problem.regions.regions[i];
+    RegionInfo ri;
+    ri.index = static_cast<int>(f.regions.size());
+    ri.id = sr.id;
+    ri.A = sr.A;
+    ri.b = sr.b;
+    ri.plane_a = -sr.plane.normal.x() / sr.plane.normal.z();
+    ri.plane_b = -sr.plane.normal.y() / sr.plane.normal.z();
+    ri.plane_c = sr.plane.offset / sr.plane.normal.z();
+    // Intersect with its yaw interval so the polytope is bounded in yaw.
+    Eigen::Matrix<double, Eigen::Dynamic, 3> A(sr.A.rows() + 2, 3);
+    Eigen::VectorXd b(sr.b.size() + 2);
+    A.topRows(sr.A.rows()) = sr.A;
+    b.head(sr.b.size()) = sr.b;
+    A.row(sr.A.rows()) << 0, 0, 1;
+    A.row(sr.A.rows() + 1) << 0, 0, -1;
+    b(sr.b.size()) = sr.yaw_max_rad;
+    b(sr.b.size() + 1) = -sr.yaw_min_rad;
+    const auto verts = polytopeVertices(A, b);
+    bool bounded = verts.size() >= 1;
+    double ext = 0;
+    for (const auto& v : verts) ext = std::max(ext, v.head<2>().cwiseAbs().maxCoeff());
+    // A bounded polytope satisfies A p <= b only near its vertices: probe far points.
+    if (bounded) {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const auto& v : verts) centroid += v;
+      centroid /= static_cast<double>(verts.size());
+      for (int dir = 0; dir < 8 && bounded; ++dir) {
+        const double t = 2 * kPi * dir / 8;
+        const Eigen::Vector3d far = centroid + Eigen::Vector3d(std::cos(t), std::sin(t), 0) * (10 * ext + 100);
+        if (((A * far - b).array() <= 0).all()) bounded = false;
+      }
+    }
+    if (!bounded) {
+      f.warnings.push_back(verts.empty() ? fmt::format("region {} is empty and was ignored", sr.id)
+                                         : fmt::format("region {} is unbounded and was ignored", sr.id));
+      continue;
+    }
+    ri.yaw_min = kInf;
+    ri.yaw_max = -kInf;
+    ri.z_min = kInf;
+    ri.z_max = -kInf;
+    ri.box_min = Eigen::Vector2d::Constant(kInf);
+    ri.box_max = Eigen::Vector2d::Constant(-kInf);
+    for (const auto& v : verts) {
+      ri.xy_vertices.push_back(v.head<2>());
+      ri.yaw_min = std::min(ri.yaw_min, v.z());
+      ri.yaw_max = std::max(ri.yaw_max, v.z());
+      const double z = ri.plane_a * v.x() + ri.plane_b * v.y() + ri.plane_c;
+      ri.z_min = std::min(ri.z_min, z);
+      ri.z_max = std::max(ri.z_max, z);
+      ri.box_min = ri.box_min.cwiseMin(v.head<2>());
+      ri.box_max = ri.box_max.cwiseMax(v.head<2>());
+    }
+    ri.A = A;
+    ri.b = b;
+    ryaw_lo = std::min(ryaw_lo, ri.yaw_min);
+    ryaw_hi = std::max(ryaw_hi, ri.yaw_max);
+    f.regions.push_back(std::move(ri));
+  }
+
+  // Which region can follow which: convex-polygon distance within the lens's reach and
+  // compatible heights (a relaxation of the true step constraints, so no feasible plan is cut).
+  for (auto& r : f.regions) r.xy_hull = convexHull(r.xy_vertices);
+  const std::vector<Eigen::Vector2d> stance_pt{f.stance.position.head<2>()};
+  for (auto& r : f.regions) {
+    const bool near = polygonDistance(stance_pt, r.xy_hull) <= f.reach_max + 1e-6;
+    const bool height = r.z_max >= f.stance.position.z() - f.step_down - 1e-9 && r.z_min <= f.stance.position.z() + f.step_up + 1e-9;
+    r.from_stance = near && height;
+  }
+  for (auto& from : f.regions)
+    for (const auto& r : f.regions) {
+      const bool height = r.z_max >= from.z_min - f.step_down - 1e-9 && r.z_min <= from.z_max + f.step_up + 1e-9;
+      if (height && polygonDistance(from.xy_hull, r.xy_hull) <= f.reach_max + 1e-6) from.successors.push_back(r.index);
+    }
+
+  // Current feet outside every region are allowed (they are fixed), but worth a warning.
+  for (const Footstep* foot : {&problem.start_left, &problem.start_right}) {
+    bool inside = false;
+    for (const auto& r : f.regions) {
+      const Eigen::Vector3d p(foot->position.x(), foot->position.y(), f.stance_yaw + angleDifference(foot->yaw_rad, f.stance_yaw));
+      if (((r.A * p - r.b).array() <= 1e-6).all() &&
+          std::abs(r.plane_a * p.x() + r.plane_b * p.y() + r.plane_c - foot->position.z()) <= 0.02)
+        inside = true;
+    }
+    if (!inside) f.warnings.push_back(fmt::format("current {} foot at ({:.3f}, {:.3f}, {:.3f}) is outside every region",
+                                                  toString(foot->side), foot->position.x(), foot->position.y(), foot->position.z()));
+  }
+
+  // Rotation domain: the span of the current and goal yaws, widened, within the regions' yaws.
+  double lo = std::min({f.stance_yaw, mover_yaw, f.goal.z()}) - cfg.model.yaw_padding_rad;
+  double hi = std::max({f.stance_yaw, mover_yaw, f.goal.z()}) + cfg.model.yaw_padding_rad;
+  if (std::isfinite(ryaw_lo)) {
+    lo = std::max(lo, ryaw_lo);
+    hi = std::min(hi, ryaw_hi);
+    if (lo >= hi) {
+      lo = ryaw_lo;
+      hi = ryaw_hi;
+    }
+  }
+  if (hi - lo < 1e-3) {
+    const double m = 0.5 * (lo + hi);
+    lo = m - 5e-4;
+    hi = m + 5e-4;
+  }
+  const int K = cfg.rotation_segments;
+  for (int q = 0; q <= K; ++q) f.breaks.push_back(lo + (hi - lo) * q / K);
+  double err = 0;
+  for (int q = 0; q < K; ++q) {
+    const double a = f.breaks[static_cast<std::size_t>(q)], b = f.breaks[static_cast<std::size_t>(q + 1)];
+    const double cs = (std::cos(b) - std::cos(a)) / (b - a), ss = (std::sin(b) - std::sin(a)) / (b - a);
+    f.cos_line.emplace_back(cs, std::cos(a) - cs * a);
+    f.sin_line.emplace_back(ss, std::sin(a) - ss * a);
+    // Chord error |(c, s) - (cos, sin)| on a fine grid; the 2% margin covers the grid spacing.
+    for (int i = 0; i <= 256; ++i) {
+      const double t = a + (b - a) * i / 256.0;
+      err = std::max(err, std::hypot(cs * t + f.cos_line.back().y() - std::cos(t), ss * t + f.sin_line.back().y() - std::sin(t)));
+    }
+  }
+  f.rotation_error = 1.02 * err + 1e-12;
+  for (const auto& c : f.circles)
+    if (c.radius - f.rotation_error * c.centre.norm() <= 0.05 * c.radius)
+      fail(ErrorCategory::Config, "planning.rotation_segments={} is too coarse for yaw range [{:.3f}, {:.3f}] rad", K, lo, hi);
+  f.cos_hull.resize(static_cast<std::size_t>(K * K));
+  f.sin_hull.resize(static_cast<std::size_t>(K * K));
+  for (int a = 0; a < K; ++a)
+    for (int b = a; b < K; ++b) {
+      std::vector<Eigen::Vector2d> pc, ps;
+      for (int q = a; q <= b + 1; ++q) {
+        const double t = f.breaks[static_cast<std::size_t>(q)];
+        pc.emplace_back(t, std::cos(t));
+        ps.emplace_back(t, std::sin(t));
+      }
+      f.cos_hull[static_cast<std::size_t>(a * K + b)] = hullRows(pc);
+      f.sin_hull[static_cast<std::size_t>(a * K + b)] = hullRows(ps);
+    }
+  return f;
+}
+
+// --- objective ------------------------------------------------------------------------------
+
+namespace {
+
+struct Lin {
+  std::vector<std::pair<int, double>> terms;
+  double c = 0;
+};
+
+void addSquare(Objective& o, double w, const Lin& e) {
+  for (const auto& [i, ai] : e.terms) {
+    o.g(i) += 2 * w * e.c * ai;
+    for (const auto& [j, aj] : e.terms) o.H(i, j) += 2 * w * ai * aj;
+  }
+  o.constant += w * e.c * e.c;
+}
+
+// Position, yaw and rotation of step k's predecessor as linear expressions (constants for the
+// stance foot).
+struct Pred {
+  Lin x, y, z, yaw, c, s;
+};
+
+Pred predecessor(const Formulation& f, const Layout& L, int k) {
+  Pred p;
+  if (k == 1) {
+    p.x.c = f.stance.position.x();
+    p.y.c = f.stance.position.y();
+    p.z.c = f.stance.position.z();
+    p.yaw.c = f.stance_yaw;
+    p.c.c = std::cos(f.stance_yaw);
+    p.s.c = std::sin(f.stance_yaw);
+  } else {
+    p.x.terms = {{L.x(k - 1), 1.0}};
+    p.y.terms = {{L.y(k - 1), 1.0}};
+    p.z.terms = {{L.z(k - 1), 1.0}};
+    p.yaw.terms = {{L.yaw(k - 1), 1.0}};
+    p.c.terms = {{L.c(k - 1), 1.0}};
+    p.s.terms = {{L.s(k - 1), 1.0}};
+  }
+  return p;
+}
+
+// a*var + b*lin
+Lin combine(int var, double a, const Lin& lin, double b) {
+  Lin out;
+  out.terms.emplace_back(var, a);
+  for (const auto& [i, v] : lin.terms) out.terms.emplace_back(i, b * v);
+  out.c = b * lin.c;
+  return out;
+}
+
+void addLin(Lin& dst, const Lin& src, double scale) {
+  for (const auto& [i, v] : src.terms) dst.terms.emplace_back(i, scale * v);
+  dst.c += scale * src.c;
+}
+
+}  // namespace
+
+Objective buildObjective(const Formulation& f, int n) {
+  const Layout L{n};
+  Objective o;
+  o.H = Eigen::MatrixXd::Zero(L.size(), L.size());
+  o.g = Eigen::VectorXd::Zero(L.size());
+  for (int k = 1; k <= n; ++k) {
+    const Pred p = predecessor(f, L, k);
+    const double oy = f.lateralSign(k) * f.width_nominal;
+    // Displacement from the nominal stance: p_k - p_{k-1} - R(yaw_{k-1}) [0, oy].
+    Lin ex = combine(L.x(k), 1.0, p.x, -1.0);
+    addLin(ex, p.s, oy);
+    Lin ey = combine(L.y(k), 1.0, p.y, -1.0);
+    addLin(ey, p.c, -oy);
+    addSquare(o, f.step_w(0), ex);
+    addSquare(o, f.step_w(1), ey);
+    addSquare(o, f.step_w(2), combine(L.z(k), 1.0, p.z, -1.0));
+    addSquare(o, f.step_w(3), combine(L.yaw(k), 1.0, p.yaw, -1.0));
+    if (k < n) {
+      addSquare(o, f.reg_w, Lin{{{L.c(k), 1.0}}, 0.0});
+      addSquare(o, f.reg_w, Lin{{{L.s(k), 1.0}}, 0.0});
+    }
+  }
+  // Terminal cost on the last two feet (the stance foot when only one step is taken).
+  for (int k = n - 1; k <= n; ++k) {
+    const Side side = k >= 1 ? f.sideOf(k) : opposite(f.first_side);
+    const Eigen::Vector2d t = f.goalTarget(side);
+    if (k >= 1) {
+      addSquare(o, f.goal_w, Lin{{{L.x(k), 1.0}}, -t.x()});
+      addSquare(o, f.goal_w, Lin{{{L.y(k), 1.0}}, -t.y()});
+      addSquare(o, f.goal_w * f.goal_yaw_w, Lin{{{L.yaw(k), 1.0}}, -f.goal.z()});
+    } else {
+      const double dx = f.stance.position.x() - t.x(), dy = f.stance.position.y() - t.y(), dyaw = f.stance_yaw - f.goal.z();
+      o.constant += f.goal_w * (dx * dx + dy * dy + f.goal_yaw_w * dyaw * dyaw);
+    }
+  }
+  o.constant += f.trim_cost * n;
+  return o;
+}
+
+// --- constraints ----------------------------------------------------------------------------
+
+Eigen::VectorXd& RowSet::addEq(double rhs) {
+  eq_rows.emplace_back(Eigen::VectorXd::Zero(cols));
+  eq_rhs.push_back(rhs);
+  return eq_rows.back();
+}
+
+Eigen::VectorXd& RowSet::addIn(double rhs) {
+  in_rows.emplace_back(Eigen::VectorXd::Zero(cols));
+  in_rhs.push_back(rhs);
+  return in_rows.back();
+}
+
+void RowSet::append(const RowSet& o) {
+  eq_rows.insert(eq_rows.end(), o.eq_rows.begin(), o.eq_rows.end());
+  in_rows.insert(in_rows.end(), o.in_rows.begin(), o.in_rows.end());
+  eq_rhs.insert(eq_rhs.end(), o.eq_rhs.begin(), o.eq_rhs.end());
+  in_rhs.insert(in_rhs.end(), o.in_rhs.begin(), o.in_rhs.end());
+}
+
+void RowSet::toMatrices(Eigen::MatrixXd& Aeq, Eigen::VectorXd& beq, Eigen::MatrixXd& Ain, Eigen::VectorXd& bin) const {
+  Aeq.resize(static_cast<Eigen::Index>(eq_rows.size()), cols);
+  beq.resize(static_cast<Eigen::Index>(eq_rows.size()));
+  for (std::size_t i = 0; i < eq_rows.size(); ++i) {
+    Aeq.row(static_cast<Eigen::Index>(i)) = eq_rows[i].transpose();
+    beq(static_cast<Eigen::Index>(i)) = eq_rhs[i];
+  }
+  Ain.resize(static_cast<Eigen::Index>(in_rows.size()), cols);
+  bin.resize(static_cast<Eigen::Index>(in_rows.size()));
+  for (std::size_t i = 0; i < in_rows.size(); ++i) {
+    Ain.row(static_cast<Eigen::Index>(i)) = in_rows[i].transpose();
+    bin(static_cast<Eigen::Index>(i)) = in_rhs[i];
+  }
+}
+
+namespace {
+// Adds sum(a_i v_i) + lin.c <= rhs as a row (constants moved to the right).
+void addLinRow(RowSet& rows, const Lin& lin, double rhs) {
+  auto& r = rows.addIn(rhs - lin.c);
+  for (const auto& [i, v] : lin.terms) r(i) += v;
+}
+}  // namespace
+
+RowSet buildStaticRows(const Formulation& f, int n) {
+  const Layout L{n};
+  RowSet rows;
+  rows.cols = L.size();
+  for (int k = 1; k <= n; ++k) {
+    const Pred p = predecessor(f, L, k);
+    // Reachability: for each circle (centre a in the stance frame) and facet normal u,
+    // u . (p_k - p_{k-1} - R(c, s) a) <= (r - eps |a|) cos(pi / sides). With the stance foot's
+    // exact rotation (k = 1) eps = 0.
+    const double eps = k == 1 ? 0.0 : f.rotation_error;
+    const double th_lo = k == 1 ? f.stance_yaw : f.breaks.front(), th_hi = k == 1 ? f.stance_yaw : f.breaks.back();
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector2d a = f.circleCentre(k, i);
+      const double rad = f.circles[static_cast<std::size_t>(i)].radius - eps * a.norm();
+      const double rho = rad * f.facet_factor;
+      // A facet can be dropped when the other circle's polygon lies inside it for every stance
+      // yaw the predecessor may take: max over yaw of u . R(yaw) (a_j - a_i) plus the other
+      // radius and the rotation error stays below the facet's offset.
+      const Eigen::Vector2d aj = f.circleCentre(k, 1 - i);
+      const double rad_j = f.circles[static_cast<std::size_t>(1 - i)].radius - eps * aj.norm();
+      const Eigen::Vector2d v = aj - a;
+      for (const auto& u : f.directions) {
+        const double phi = std::atan2(u.y(), u.x()) - std::atan2(v.y(), v.x());
+        auto proj = [&](double th) { return v.norm() * std::cos(th - phi); };
+        double best = std::max(proj(th_lo), proj(th_hi));
+        const double m = std::ceil((th_lo - phi) / (2 * kPi));
+        if (phi + 2 * kPi * m <= th_hi) best = v.norm();
+        if (best + eps * v.norm() + rad_j <= rho - 1e-9) continue;
+        // R(c, s) a = (c a_x - s a_y, s a_x + c a_y): u . R a = c (u.a) + s (u_y a_x - u_x a_y)
+        Lin e = combine(L.x(k), u.x(), p.x, -u.x());
+        e.terms.emplace_back(L.y(k), u.y());
+        addLin(e, p.y, -u.y());
+        addLin(e, p.c, -(u.x() * a.x() + u.y() * a.y()));
+        addLin(e, p.s, -(u.y() * a.x() - u.x() * a.y()));
+        addLinRow(rows, e, rho);
+      }
+    }
+    const auto [ylo, yhi] = f.yawWindow(k);
+    Lin dyaw = combine(L.yaw(k), 1.0, p.yaw, -1.0);
+    addLinRow(rows, dyaw, yhi);
+    Lin ndyaw = combine(L.yaw(k), -1.0, p.yaw, 1.0);
+    addLinRow(rows, ndyaw, -ylo);
+    Lin dz = combine(L.z(k), 1.0, p.z, -1.0);
+    addLinRow(rows, dz, f.step_up);
+    Lin ndz = combine(L.z(k), -1.0, p.z, 1.0);
+    addLinRow(rows, ndz, f.step_down);
+  }
+  return rows;
+}
+
+void addRegionRows(const Formulation& f, const Layout& L, int k, int r, RowSet& rows) {
+  const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
+  for (int i = 0; i < R.A.rows(); ++i) {
+    auto& row = rows.addIn(R.b(i));
+    row(L.x(k)) = R.A(i, 0);
+    row(L.y(k)) = R.A(i, 1);
+    row(L.yaw(k)) = R.A(i, 2);
+  }
+  auto& eq = rows.addEq(R.plane_c);
+  eq(L.z(k)) = 1.0;
+  eq(L.x(k)) = -R.plane_a;
+  eq(L.y(k)) = -R.plane_b;
+}
+
+void addRegionHullRows(const Formulation& f, const Layout& L, int k, const std::vector<int>& allowed, RowSet& rows) {
+  std::vector<Eigen::Vector2d> pts;
+  double ylo = kInf, yhi = -kInf, zlo = kInf, zhi = -kInf;
+  for (int r : allowed) {
+    const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
+    pts.insert(pts.end(), R.xy_vertices.begin(), R.xy_vertices.end());
+    ylo = std::min(ylo, R.yaw_min);
+    yhi = std::max(yhi, R.yaw_max);
+    zlo = std::min(zlo, R.z_min);
+    zhi = std::max(zhi, R.z_max);
+  }
+  const Halfplanes hp = hullRows(std::move(pts));
+  for (int i = 0; i < hp.N.rows(); ++i) {
+    auto& row = rows.addIn(hp.h(i));
+    row(L.x(k)) = hp.N(i, 0);
+    row(L.y(k)) = hp.N(i, 1);
+  }
+  rows.addIn(yhi)(L.yaw(k)) = 1.0;
+  rows.addIn(-ylo)(L.yaw(k)) = -1.0;
+  rows.addIn(zhi)(L.z(k)) = 1.0;
+  rows.addIn(-zlo)(L.z(k)) = -1.0;
+}
+
+void addSegmentRows(const Formulation& f, const Layout& L, int k, int lo, int hi, RowSet& rows) {
+  rows.addIn(f.breaks[static_cast<std::size_t>(hi + 1)])(L.yaw(k)) = 1.0;
+  rows.addIn(-f.breaks[static_cast<std::size_t>(lo)])(L.yaw(k)) = -1.0;
+  if (lo == hi) {
+    const auto& cl = f.cos_line[static_cast<std::size_t>(lo)];
+    const auto& sl = f.sin_line[static_cast<std::size_t>(lo)];
+    auto& ec = rows.addEq(cl.y());
+    ec(L.c(k)) = 1.0;
+    ec(L.yaw(k)) = -cl.x();
+    auto& es = rows.addEq(sl.y());
+    es(L.s(k)) = 1.0;
+    es(L.yaw(k)) = -sl.x();
+    return;
+  }
+  const Halfplanes& hc = f.cosHull(lo, hi);
+  for (int i = 0; i < hc.N.rows(); ++i) {
+    auto& row = rows.addIn(hc.h(i));
+    row(L.yaw(k)) = hc.N(i, 0);
+    row(L.c(k)) = hc.N(i, 1);
+  }
+  const Halfplanes& hs = f.sinHull(lo, hi);
+  for (int i = 0; i < hs.N.rows(); ++i) {
+    auto& row = rows.addIn(hs.h(i));
+    row(L.yaw(k)) = hs.N(i, 0);
+    row(L.s(k)) = hs.N(i, 1);
+  }
+}
+
+std::vector<Footstep> extractSteps(const Formulation& f, int n, const Eigen::VectorXd& v,
+                                   const std::vector<int>& region_of_step) {
+  const Layout L{n};
+  std::vector<Footstep> steps;
+  for (int k = 1; k <= n; ++k) {
+    const RegionInfo& R = f.regions[static_cast<std::size_t>(region_of_step[static_cast<std::size_t>(k - 1)])];
+    Footstep s;
+    s.side = f.sideOf(k);
+    s.position = Eigen::Vector3d(v(L.x(k)), v(L.y(k)), 0.0);
+    s.position.z() = R.plane_a * s.position.x() + R.plane_b * s.position.y() + R.plane_c;
+    s.yaw_rad = v(L.yaw(k));
+    s.normal = Eigen::Vector3d(-R.plane_a, -R.plane_b, 1.0).normalized();
+    s.region_id = R.id;
+    steps.push_back(s);
+  }
+  return steps;
+}
+
+std::optional<double> modelCost(const Formulation& f, const std::vector<Footstep>& steps, double tol, std::string* reason) {
+  auto bad = [&](std::string msg) -> std::optional<double> {
+    if (reason) *reason = std::move(msg);
+    return std::nullopt;
+  };
+  const int n = static_cast<int>(steps.size());
+  if (n < 1 || n > f.max_steps) return bad(fmt::format("plan has {} steps (allowed 1..{})", n, f.max_steps));
+  const Layout L{n};
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(L.size());
+  for (int k = 1; k <= n; ++k) {
+    const Footstep& s = steps[static_cast<std::size_t>(k - 1)];
+    if (s.side != f.sideOf(k)) return bad(fmt::format("step {} is {} but the model expects {}", k, toString(s.side), toString(f.sideOf(k))));
+    if (!s.position.allFinite() || !std::isfinite(s.yaw_rad)) return bad(fmt::format("step {} is not finite", k));
+    v(L.x(k)) = s.position.x();
+    v(L.y(k)) = s.position.y();
+    v(L.z(k)) = s.position.z();
+    v(L.yaw(k)) = s.yaw_rad;
+    if (k < n) {
+      const Eigen::Vector2d cs = f.chordCosSin(s.yaw_rad);
+      v(L.c(k)) = cs.x();
+      v(L.s(k)) = cs.y();
+    }
+  }
+  RowSet rows = buildStaticRows(f, n);
+  for (int k = 1; k <= n; ++k) {
+    const Footstep& s = steps[static_cast<std::size_t>(k - 1)];
+    int r = -1;
+    for (const auto& R : f.regions)
+      if (R.id == s.region_id) r = R.index;
+    if (r < 0) return bad(fmt::format("step {} names region {}, which the model does not use", k, s.region_id));
+    addRegionRows(f, L, k, r, rows);
+    if (k < n) {
+      if (s.yaw_rad < f.breaks.front() - tol || s.yaw_rad > f.breaks.back() + tol)
+        return bad(fmt::format("step {} yaw {:.4f} is outside the rotation domain", k, s.yaw_rad));
+      const int q = f.segmentOf(s.yaw_rad);
+      addSegmentRows(f, L, k, q, q, rows);
+    }
+  }
+  for (std::size_t i = 0; i < rows.in_rows.size(); ++i)
+    if (rows.in_rows[i].dot(v) > rows.in_rhs[i] + tol) return bad(fmt::format("inequality {} violated by {:.3g}", i, rows.in_rows[i].dot(v) - rows.in_rhs[i]));
+  for (std::size_t i = 0; i < rows.eq_rows.size(); ++i)
+    if (std::abs(rows.eq_rows[i].dot(v) - rows.eq_rhs[i]) > tol) return bad(fmt::format("equality {} violated by {:.3g}", i, rows.eq_rows[i].dot(v) - rows.eq_rhs[i]));
+  const Objective o = buildObjective(f, n);
+  return 0.5 * v.dot(o.H * v) + o.g.dot(v) + o.constant;
+}
+
+}  // namespace footfall::planning::detail

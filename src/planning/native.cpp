@@ -1,0 +1,419 @@
+#include "native.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
+#include <queue>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "footfall/planning/qp.hpp"
+
+namespace footfall::planning::detail {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Everything about the n-step subproblem that is shared by its nodes.
+struct Subproblem {
+  int n = 0;
+  Layout L;
+  Objective objective;
+  QpFactor factor;
+  Eigen::MatrixXd Aeq_static, Ain_static;
+  Eigen::VectorXd beq_static, bin_static;
+  std::vector<std::vector<int>> allowed;  ///< per step (0-based)
+};
+
+struct Node {
+  double bound = -kInf;
+  int n = 0;
+  int depth = 0;
+  double tiebreak = 0;  ///< smaller first among equal bounds (how far the relaxed point was)
+  long order = 0;
+  std::vector<int> region;              ///< per step; -1 = relaxed over the allowed set
+  std::vector<std::pair<int, int>> seg;  ///< per step k < n: segment interval
+};
+
+struct NodeOrder {
+  bool depth_first = true;  ///< until the first incumbent: deepest node first
+  bool operator()(const std::shared_ptr<Node>& a, const std::shared_ptr<Node>& b) const {
+    if (depth_first) {
+      if (a->depth != b->depth) return a->depth < b->depth;
+      if (a->tiebreak != b->tiebreak) return a->tiebreak > b->tiebreak;
+      return a->bound > b->bound;
+    }
+    if (a->bound != b->bound) return a->bound > b->bound;
+    if (a->depth != b->depth) return a->depth < b->depth;
+    if (a->tiebreak != b->tiebreak) return a->tiebreak > b->tiebreak;
+    return a->order > b->order;
+  }
+};
+
+// Largest violation of region r's rows by (x, y, yaw); <= 0 inside.
+double regionViolation(const RegionInfo& R, double x, double y, double yaw) {
+  return (R.A * Eigen::Vector3d(x, y, yaw) - R.b).maxCoeff();
+}
+
+class Search {
+ public:
+  Search(const Formulation& f, const PlanningConfig& cfg, std::chrono::steady_clock::time_point deadline)
+      : f_(f), cfg_(cfg), deadline_(deadline) {}
+
+  SearchOutcome run(const WarmStart* warm) {
+    SearchOutcome out;
+    if (f_.regions.empty()) {
+      out.status = PlanStatus::Infeasible;
+      out.reason = "no usable regions";
+      return out;
+    }
+    if (f_.allowedRegions(1).empty()) {
+      out.status = PlanStatus::Infeasible;
+      out.reason = fmt::format("no region is within one step of the {} stance foot at ({:.3f}, {:.3f}, {:.3f})",
+                               toString(f_.stance.side), f_.stance.position.x(), f_.stance.position.y(), f_.stance.position.z());
+      return out;
+    }
+    for (int n = 1; n <= f_.max_steps; ++n) subs_.push_back(makeSubproblem(n));
+    if (warm && cfg_.search.warm_start) tryWarmStart(*warm);
+    for (int n = 1; n <= f_.max_steps; ++n) {
+      auto root = std::make_shared<Node>();
+      root->n = n;
+      root->region.assign(static_cast<std::size_t>(n), -1);
+      root->seg.assign(static_cast<std::size_t>(n > 1 ? n - 1 : 0), {0, f_.segments() - 1});
+      // Yaw of step k lies within the accumulated yaw-change windows: drop segments outside.
+      double ylo = f_.stance_yaw, yhi = f_.stance_yaw;
+      bool empty = false;
+      for (int k = 1; k < n; ++k) {
+        const auto [wlo, whi] = f_.yawWindow(k);
+        ylo += wlo;
+        yhi += whi;
+        int a = f_.segments(), b = -1;
+        for (int q = 0; q < f_.segments(); ++q)
+          if (f_.breaks[static_cast<std::size_t>(q + 1)] >= ylo - 1e-9 && f_.breaks[static_cast<std::size_t>(q)] <= yhi + 1e-9) {
+            a = std::min(a, q);
+            b = std::max(b, q);
+          }
+        if (a > b) empty = true;
+        root->seg[static_cast<std::size_t>(k - 1)] = {a, b};
+      }
+      if (empty) continue;
+      root->order = counter_++;
+      queue_.push(root);
+    }
+    bool limit_hit = false;
+    while (!queue_.empty()) {
+      if (order_.depth_first && std::isfinite(best_)) {
+        // First incumbent found: switch to best-first so the lower bound rises.
+        std::vector<std::shared_ptr<Node>> open;
+        while (!queue_.empty()) {
+          open.push_back(queue_.top());
+          queue_.pop();
+        }
+        order_.depth_first = false;
+        queue_ = decltype(queue_)(order_);
+        for (auto& n : open) queue_.push(std::move(n));
+      }
+      if (!order_.depth_first && queue_.top()->bound >= cutoff()) break;  // gap closed for every open node
+      if (std::chrono::steady_clock::now() >= deadline_ || nodes_ >= cfg_.search.max_nodes) {
+        limit_hit = true;
+        break;
+      }
+      auto node = queue_.top();
+      queue_.pop();
+      // Plunge: follow the most promising child depth-first (finds incumbents early), leaving its
+      // siblings in the best-first queue.
+      while (node) {
+        children_.clear();
+        process(*node);
+        node.reset();
+        if (children_.empty()) break;
+        std::size_t pick = 0;
+        for (std::size_t i = 1; i < children_.size(); ++i)
+          if (children_[i]->tiebreak < children_[pick]->tiebreak) pick = i;
+        for (std::size_t i = 0; i < children_.size(); ++i)
+          if (i == pick)
+            node = children_[i];
+          else
+            queue_.push(children_[i]);
+        if (std::chrono::steady_clock::now() >= deadline_ || nodes_ >= cfg_.search.max_nodes) {
+          queue_.push(node);
+          break;
+        }
+      }
+    }
+    double open_bound = lost_bound_;
+    while (!queue_.empty()) {
+      open_bound = std::min(open_bound, queue_.top()->bound);
+      queue_.pop();
+    }
+    out.nodes = nodes_;
+    if (std::isfinite(best_)) {
+      out.steps = best_steps_;
+      out.objective = best_;
+      out.lower_bound = std::min(best_, open_bound);
+      const double gap = (best_ - out.lower_bound) / std::max(1.0, std::abs(best_));
+      out.status = gap <= cfg_.mip_gap + 1e-12 ? PlanStatus::Optimal : PlanStatus::Feasible;
+      if (out.status == PlanStatus::Feasible)
+        out.reason = limit_hit ? "time or node limit reached before optimality was certified" : "numerical difficulties in some relaxations";
+      return out;
+    }
+    out.lower_bound = open_bound;
+    if (limit_hit) {
+      out.status = PlanStatus::Timeout;
+      out.reason = fmt::format("no plan found within the limits ({} nodes)", nodes_);
+    } else {
+      out.status = PlanStatus::Infeasible;
+      out.reason = "no sequence of regions admits a plan within the step limits (every branch is infeasible)";
+    }
+    return out;
+  }
+
+ private:
+  Subproblem makeSubproblem(int n) {
+    Subproblem s;
+    s.n = n;
+    s.L = Layout{n};
+    s.objective = buildObjective(f_, n);
+    s.factor = QpFactor(s.objective.H);
+    buildStaticRows(f_, n).toMatrices(s.Aeq_static, s.beq_static, s.Ain_static, s.bin_static);
+    for (int k = 1; k <= n; ++k) s.allowed.push_back(f_.allowedRegions(k));
+    return s;
+  }
+
+  // Regions each step may use at a node: fixed ones, else successors of the previous step's set.
+  std::optional<std::vector<std::vector<int>>> nodeAllowed(const Subproblem& s, const std::vector<int>& region) const {
+    std::vector<std::vector<int>> out;
+    std::vector<int> prev;
+    for (int k = 1; k <= s.n; ++k) {
+      std::vector<int> cand = k == 1 ? s.allowed[0] : f_.successorsOf(prev);
+      const int r = region[static_cast<std::size_t>(k - 1)];
+      if (r >= 0) {
+        if (!std::binary_search(cand.begin(), cand.end(), r)) return std::nullopt;
+        cand = {r};
+      }
+      if (cand.empty()) return std::nullopt;
+      out.push_back(cand);
+      prev = out.back();
+    }
+    return out;
+  }
+
+  double tolerance() const { return cfg_.mip_gap * std::max(1.0, std::abs(best_)); }
+  double cutoff() const { return std::isfinite(best_) ? best_ - tolerance() : kInf; }
+
+  // Solves the relaxation of a node; nullopt if infeasible or not better than the incumbent.
+  std::optional<std::pair<double, Eigen::VectorXd>> relax(const Subproblem& s, const std::vector<int>& region,
+                                                          const std::vector<std::pair<int, int>>& seg, bool count = true) {
+    const auto allowed = nodeAllowed(s, region);
+    if (!allowed) return std::nullopt;
+    RowSet rows;
+    rows.cols = s.L.size();
+    for (int k = 1; k <= s.n; ++k) {
+      const int r = region[static_cast<std::size_t>(k - 1)];
+      if (r >= 0)
+        addRegionRows(f_, s.L, k, r, rows);
+      else
+        addRegionHullRows(f_, s.L, k, (*allowed)[static_cast<std::size_t>(k - 1)], rows);
+      if (k < s.n) addSegmentRows(f_, s.L, k, seg[static_cast<std::size_t>(k - 1)].first, seg[static_cast<std::size_t>(k - 1)].second, rows);
+    }
+    const int se = static_cast<int>(s.Aeq_static.rows()), si = static_cast<int>(s.Ain_static.rows());
+    const int ne = static_cast<int>(rows.eq_rows.size()), ni = static_cast<int>(rows.in_rows.size());
+    Eigen::MatrixXd Aeq(se + ne, s.L.size()), Ain(si + ni, s.L.size());
+    Eigen::VectorXd beq(se + ne), bin(si + ni);
+    Aeq.topRows(se) = s.Aeq_static;
+    beq.head(se) = s.beq_static;
+    Ain.topRows(si) = s.Ain_static;
+    bin.head(si) = s.bin_static;
+    for (int i = 0; i < ne; ++i) {
+      Aeq.row(se + i) = rows.eq_rows[static_cast<std::size_t>(i)].transpose();
+      beq(se + i) = rows.eq_rhs[static_cast<std::size_t>(i)];
+    }
+    for (int i = 0; i < ni; ++i) {
+      Ain.row(si + i) = rows.in_rows[static_cast<std::size_t>(i)].transpose();
+      bin(si + i) = rows.in_rhs[static_cast<std::size_t>(i)];
+    }
+    QpOptions opt;
+    opt.cutoff = cutoff() - s.objective.constant;
+    opt.feasibility_tol = 1e-9;
+    if (count) ++nodes_;
+    const QpResult qp = solveQp(s.factor, s.objective.g, Aeq, beq, Ain, bin, opt);
+    if (qp.status == QpStatus::IterationLimit) {
+      lost_bound_ = std::min(lost_bound_, current_bound_);
+      return std::nullopt;
+    }
+    if (qp.status != QpStatus::Optimal) return std::nullopt;
+    return std::pair{qp.objective + s.objective.constant, qp.x};
+  }
+
+  void updateIncumbent(const Subproblem& s, double value, const Eigen::VectorXd& v, const std::vector<int>& region) {
+    if (value >= best_) return;
+    best_ = value;
+    best_steps_ = extractSteps(f_, s.n, v, region);
+  }
+
+  // Rounds a relaxed solution: nearest allowed region per relaxed step, segment of each yaw.
+  void dive(const Subproblem& s, const std::vector<int>& region, const Eigen::VectorXd& v) {
+    std::vector<int> rounded = region;
+    const auto allowed = nodeAllowed(s, region);
+    if (!allowed) return;
+    for (int k = 1; k <= s.n; ++k) {
+      int& r = rounded[static_cast<std::size_t>(k - 1)];
+      if (r >= 0) continue;
+      double best = kInf;
+      for (int cand : (*allowed)[static_cast<std::size_t>(k - 1)]) {
+        const double viol = regionViolation(f_.regions[static_cast<std::size_t>(cand)], v(s.L.x(k)), v(s.L.y(k)), v(s.L.yaw(k)));
+        if (viol < best) {
+          best = viol;
+          r = cand;
+        }
+      }
+    }
+    std::vector<int> key = rounded;
+    key.push_back(-1000 - s.n);
+    if (!tried_.insert(key).second) return;
+    solveFixed(s, rounded, &v);
+  }
+
+  // Fixes regions and (from the yaws of `v`, or a first solve) rotation segments; incumbent if feasible.
+  void solveFixed(const Subproblem& s, const std::vector<int>& rounded, const Eigen::VectorXd* v) {
+    std::vector<std::pair<int, int>> seg(static_cast<std::size_t>(s.n - 1), {0, f_.segments() - 1});
+    Eigen::VectorXd sol;
+    if (v) {
+      sol = *v;
+    } else {
+      auto r = relax(s, rounded, seg);
+      if (!r) return;
+      sol = r->second;
+    }
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int k = 1; k < s.n; ++k) {
+        const int q = f_.segmentOf(sol(s.L.yaw(k)));
+        seg[static_cast<std::size_t>(k - 1)] = {q, q};
+      }
+      auto r = relax(s, rounded, seg);
+      if (!r) return;
+      if (consistent(s, r->second, seg) < 0) {
+        updateIncumbent(s, r->first, r->second, rounded);
+        return;
+      }
+      sol = r->second;
+    }
+  }
+
+  bool offChord(const Subproblem& s, const Eigen::VectorXd& v, const std::vector<std::pair<int, int>>& seg, int k) const {
+    const auto [lo, hi] = seg[static_cast<std::size_t>(k - 1)];
+    if (lo == hi) return false;
+    const Eigen::Vector2d cs = f_.chordCosSin(v(s.L.yaw(k)));
+    return std::abs(cs.x() - v(s.L.c(k))) > 1e-7 || std::abs(cs.y() - v(s.L.s(k))) > 1e-7;
+  }
+
+  // First step k < n whose rotation auxiliaries are off the chord curve; -1 if none.
+  int consistent(const Subproblem& s, const Eigen::VectorXd& v, const std::vector<std::pair<int, int>>& seg) const {
+    for (int k = 1; k < s.n; ++k) {
+      const auto [lo, hi] = seg[static_cast<std::size_t>(k - 1)];
+      if (lo == hi) continue;
+      const Eigen::Vector2d cs = f_.chordCosSin(v(s.L.yaw(k)));
+      if (std::abs(cs.x() - v(s.L.c(k))) > 1e-7 || std::abs(cs.y() - v(s.L.s(k))) > 1e-7) return k;
+    }
+    return -1;
+  }
+
+  void tryWarmStart(const WarmStart& warm) {
+    const int m = static_cast<int>(warm.regions.size());
+    for (int n = std::max(1, m - 1); n <= std::min(m + 1, f_.max_steps); ++n) {
+      std::vector<int> regions(static_cast<std::size_t>(n));
+      bool ok = true;
+      for (int k = 1; k <= n; ++k) {
+        const int r = warm.regions[static_cast<std::size_t>(std::min(k, m) - 1)];
+        if (r < 0) ok = false;
+        regions[static_cast<std::size_t>(k - 1)] = r;
+      }
+      if (!ok) continue;
+      // Steps past the old plan's end repeat the last same-side region when there is one.
+      for (int k = m + 1; k <= n; ++k)
+        if (k - 2 >= 1) regions[static_cast<std::size_t>(k - 1)] = regions[static_cast<std::size_t>(k - 3)];
+      solveFixed(subs_[static_cast<std::size_t>(n - 1)], regions, nullptr);
+    }
+  }
+
+  void push(const Node& parent, double bound, double tiebreak, std::vector<int> region, std::vector<std::pair<int, int>> seg) {
+    auto c = std::make_shared<Node>();
+    c->bound = bound;
+    c->n = parent.n;
+    c->depth = parent.depth + 1;
+    c->tiebreak = tiebreak;
+    c->order = counter_++;
+    c->region = std::move(region);
+    c->seg = std::move(seg);
+    children_.push_back(std::move(c));
+  }
+
+  void process(const Node& node) {
+    const Subproblem& s = subs_[static_cast<std::size_t>(node.n - 1)];
+    current_bound_ = node.bound;
+    auto r = relax(s, node.region, node.seg);
+    if (!r) return;
+    const auto& [value, v] = *r;
+    if (value >= cutoff()) return;
+    // Branch from the stance foot outward: the region of step k, then (if its (c, s) is off the
+    // chord curve) its rotation segment, so that the next step's reachability is exact before its
+    // region is chosen (relaxed rotations shrink the circle centres and inflate the reach).
+    for (int k = 1; k <= s.n; ++k) {
+      if (node.region[static_cast<std::size_t>(k - 1)] < 0) {
+        if (cfg_.search.dive) dive(s, node.region, v);
+        if (value >= cutoff()) return;
+        const auto allowed = nodeAllowed(s, node.region);
+        if (!allowed) return;
+        for (int cand : (*allowed)[static_cast<std::size_t>(k - 1)]) {
+          auto region = node.region;
+          region[static_cast<std::size_t>(k - 1)] = cand;
+          const double viol = regionViolation(f_.regions[static_cast<std::size_t>(cand)], v(s.L.x(k)), v(s.L.y(k)), v(s.L.yaw(k)));
+          push(node, value, std::max(0.0, viol), std::move(region), node.seg);
+        }
+        return;
+      }
+      if (k < s.n && offChord(s, v, node.seg, k)) {
+        const auto [lo, hi] = node.seg[static_cast<std::size_t>(k - 1)];
+        const int q = std::clamp(f_.segmentOf(v(s.L.yaw(k))), lo, hi);
+        const std::pair<int, int> parts[3] = {{q, q}, {lo, q - 1}, {q + 1, hi}};
+        for (int i = 0; i < 3; ++i) {
+          if (parts[i].first > parts[i].second) continue;
+          auto seg = node.seg;
+          seg[static_cast<std::size_t>(k - 1)] = parts[i];
+          push(node, value, i, node.region, std::move(seg));
+        }
+        return;
+      }
+    }
+    updateIncumbent(s, value, v, node.region);
+  }
+
+  const Formulation& f_;
+  const PlanningConfig& cfg_;
+  std::chrono::steady_clock::time_point deadline_;
+  std::vector<Subproblem> subs_;
+  NodeOrder order_;
+  std::priority_queue<std::shared_ptr<Node>, std::vector<std::shared_ptr<Node>>, NodeOrder> queue_{order_};
+  std::set<std::vector<int>> tried_;
+  std::vector<std::shared_ptr<Node>> children_;
+  double best_ = kInf;
+  std::vector<Footstep> best_steps_;
+  long nodes_ = 0;
+  long counter_ = 0;
+  double lost_bound_ = kInf;
+  double current_bound_ = -kInf;
+};
+
+}  // namespace
+
+SearchOutcome solveNative(const Formulation& f, const PlanningConfig& cfg, std::chrono::steady_clock::time_point deadline,
+                          const WarmStart* warm) {
+  Search search(f, cfg, deadline);
+  return search.run(warm);
+}
+
+}  // namespace footfall::planning::detail

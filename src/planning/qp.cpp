@@ -1,0 +1,254 @@
+#include "footfall/planning/qp.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "footfall/core/error.hpp"
+
+namespace footfall::planning {
+
+const char* toString(QpStatus s) {
+  switch (s) {
+    case QpStatus::Optimal: return "optimal";
+    case QpStatus::Infeasible: return "infeasible";
+    case QpStatus::Cutoff: return "cutoff";
+    case QpStatus::IterationLimit: return "iteration_limit";
+  }
+  return "unknown";
+}
+
+QpFactor::QpFactor(const Eigen::MatrixXd& H) : H_(H) {
+  if (H.rows() != H.cols() || H.rows() == 0) fail(ErrorCategory::Numeric, "QP Hessian must be square and non-empty");
+  if (!H.allFinite()) fail(ErrorCategory::Numeric, "QP Hessian has non-finite entries");
+  Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (H + H.transpose()));
+  if (llt.info() != Eigen::Success) fail(ErrorCategory::Numeric, "QP Hessian is not positive definite");
+  const Eigen::MatrixXd L = llt.matrixL();
+  // J = L^{-T}: solve L^T J = I.
+  J_ = L.transpose().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(H.rows(), H.cols()));
+}
+
+namespace {
+
+// Working state of the Goldfarb-Idnani iteration. J is updated by Givens rotations so that
+// J^T N_active = [R; 0] with R upper triangular (the "QR" of the active normals in the metric
+// of H^{-1}).
+struct GiState {
+  int n = 0;
+  Eigen::MatrixXd J;
+  Eigen::MatrixXd R;
+  int iq = 0;
+  double R_norm = 1.0;
+
+  // Appends the constraint whose transformed normal is d (= J^T n). False if it is linearly
+  // dependent on the active set.
+  bool add(Eigen::VectorXd& d) {
+    for (int j = n - 1; j >= iq + 1; --j) {
+      double cc = d(j - 1), ss = d(j);
+      const double h = std::hypot(cc, ss);
+      if (h == 0.0) continue;
+      d(j) = 0.0;
+      ss /= h;
+      cc /= h;
+      if (cc < 0.0) {
+        cc = -cc;
+        ss = -ss;
+        d(j - 1) = -h;
+      } else {
+        d(j - 1) = h;
+      }
+      const double xny = ss / (1.0 + cc);
+      for (int k = 0; k < n; ++k) {
+        const double t1 = J(k, j - 1), t2 = J(k, j);
+        J(k, j - 1) = t1 * cc + t2 * ss;
+        J(k, j) = xny * (t1 + J(k, j - 1)) - t2;
+      }
+    }
+    ++iq;
+    R.col(iq - 1).head(iq) = d.head(iq);
+    if (std::abs(d(iq - 1)) <= std::numeric_limits<double>::epsilon() * R_norm) {
+      --iq;  // degenerate: undo (the column is ignored since iq shrank)
+      return false;
+    }
+    R_norm = std::max(R_norm, std::abs(d(iq - 1)));
+    return true;
+  }
+
+  // Removes the active constraint at position qq (columns after it shift left).
+  void remove(int qq) {
+    for (int i = qq; i < iq - 1; ++i) R.col(i) = R.col(i + 1);
+    R.col(iq - 1).setZero();
+    --iq;
+    if (iq == 0) return;
+    for (int j = qq; j < iq; ++j) {
+      double cc = R(j, j), ss = R(j + 1, j);
+      const double h = std::hypot(cc, ss);
+      if (h == 0.0) continue;
+      cc /= h;
+      ss /= h;
+      R(j + 1, j) = 0.0;
+      if (cc < 0.0) {
+        R(j, j) = -h;
+        cc = -cc;
+        ss = -ss;
+      } else {
+        R(j, j) = h;
+      }
+      const double xny = ss / (1.0 + cc);
+      for (int k = j + 1; k < iq; ++k) {
+        const double t1 = R(j, k), t2 = R(j + 1, k);
+        R(j, k) = t1 * cc + t2 * ss;
+        R(j + 1, k) = xny * (t1 + R(j, k)) - t2;
+      }
+      for (int k = 0; k < n; ++k) {
+        const double t1 = J(k, j), t2 = J(k, j + 1);
+        J(k, j) = t1 * cc + t2 * ss;
+        J(k, j + 1) = xny * (J(k, j) + t1) - t2;
+      }
+    }
+  }
+
+  // d = J^T np, z = J2 d2 (primal step direction), r = R^{-1} d1 (dual step direction).
+  void directions(const Eigen::VectorXd& np, Eigen::VectorXd& d, Eigen::VectorXd& z, Eigen::VectorXd& r) const {
+    d.noalias() = J.transpose() * np;
+    z.noalias() = J.rightCols(n - iq) * d.tail(n - iq);
+    r = R.topLeftCorner(iq, iq).triangularView<Eigen::Upper>().solve(d.head(iq));
+  }
+};
+
+}  // namespace
+
+QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::MatrixXd& Aeq,
+                 const Eigen::VectorXd& beq, const Eigen::MatrixXd& Ain, const Eigen::VectorXd& bin,
+                 const QpOptions& options) {
+  const int n = factor.size();
+  const int me = static_cast<int>(Aeq.rows());
+  const int mi = static_cast<int>(Ain.rows());
+  if (g.size() != n || (me > 0 && Aeq.cols() != n) || beq.size() != me || (mi > 0 && Ain.cols() != n) ||
+      bin.size() != mi)
+    fail(ErrorCategory::Internal, "QP dimensions disagree (n={}, g={}, Aeq={}x{}, beq={}, Ain={}x{}, bin={})", n,
+         g.size(), Aeq.rows(), Aeq.cols(), beq.size(), Ain.rows(), Ain.cols(), bin.size());
+  const int max_iterations = options.max_iterations > 0 ? options.max_iterations : 10 * (n + me + mi) + 10;
+
+  QpResult result;
+  GiState s;
+  s.n = n;
+  s.J = factor.J();
+  s.R = Eigen::MatrixXd::Zero(n, n);
+  // Unconstrained minimum x = -H^{-1} g.
+  Eigen::VectorXd x = -(s.J * (s.J.transpose() * g));
+  double f = 0.5 * g.dot(x);
+
+  std::vector<int> active;  // constraint ids: 0..me-1 equalities, me.. inequalities
+  std::vector<double> u;    // their multipliers
+  active.reserve(static_cast<std::size_t>(n));
+  u.reserve(static_cast<std::size_t>(n));
+  Eigen::VectorXd d(n), z(n), r;
+
+  auto finish = [&](QpStatus status) {
+    result.status = status;
+    if (status == QpStatus::Optimal) f = 0.5 * x.dot(factor.H() * x) + g.dot(x);
+    result.objective = f;
+    result.x = x;
+    return result;
+  };
+
+  // Equalities: each is added with a full step (no sign condition on its multiplier).
+  for (int i = 0; i < me; ++i) {
+    const Eigen::VectorXd np = Aeq.row(i).transpose();
+    s.directions(np, d, z, r);
+    const double violation = np.dot(x) - beq(i);
+    const double zn = z.dot(np);
+    if (z.squaredNorm() <= 1e-24 * std::max(1.0, np.squaredNorm())) {
+      // Dependent on the equalities already active: consistent ones are redundant.
+      if (std::abs(violation) > options.feasibility_tol * std::max(1.0, std::abs(beq(i)))) return finish(QpStatus::Infeasible);
+      continue;
+    }
+    const double t2 = -violation / zn;
+    x += t2 * z;
+    f += 0.5 * t2 * t2 * zn;
+    for (int k = 0; k < s.iq; ++k) u[static_cast<std::size_t>(k)] -= t2 * r(k);
+    if (!s.add(d)) continue;
+    active.push_back(i);
+    u.push_back(t2);
+  }
+  const int num_eq_active = s.iq;
+
+  Eigen::VectorXd slack(mi);
+  std::vector<char> is_active(static_cast<std::size_t>(mi), 0);
+  for (int it = 0;; ++it) {
+    if (it >= max_iterations) return finish(QpStatus::IterationLimit);
+    result.iterations = it;
+    if (f >= options.cutoff) return finish(QpStatus::Cutoff);
+    // Step 1: the most violated inactive inequality (scaled by its row norm).
+    if (mi == 0) return finish(QpStatus::Optimal);
+    slack.noalias() = bin - Ain * x;
+    int p = -1;
+    double worst = -options.feasibility_tol;
+    for (int i = 0; i < mi; ++i) {
+      if (is_active[static_cast<std::size_t>(i)]) continue;
+      if (slack(i) < worst) {
+        worst = slack(i);
+        p = i;
+      }
+    }
+    if (p < 0) return finish(QpStatus::Optimal);
+    const Eigen::VectorXd np = -Ain.row(p).transpose();
+    double sp = slack(p);
+    double u_plus = 0.0;
+    // Step 2: move towards satisfying p, dropping active inequalities whose multipliers hit 0.
+    for (int inner = 0;; ++inner) {
+      if (it + inner >= max_iterations) return finish(QpStatus::IterationLimit);
+      s.directions(np, d, z, r);
+      double t1 = std::numeric_limits<double>::infinity();
+      int l = -1;
+      for (int k = num_eq_active; k < s.iq; ++k) {
+        if (r(k) > 0.0) {
+          const double ratio = u[static_cast<std::size_t>(k)] / r(k);
+          if (ratio < t1) {
+            t1 = ratio;
+            l = k;
+          }
+        }
+      }
+      const double zn = z.dot(np);
+      const bool z_zero = z.squaredNorm() <= 1e-24 * std::max(1.0, np.squaredNorm()) || zn <= 0.0;
+      const double t2 = z_zero ? std::numeric_limits<double>::infinity() : -sp / zn;
+      const double t = std::min(t1, t2);
+      if (!std::isfinite(t)) return finish(QpStatus::Infeasible);
+      if (z_zero) {
+        // Dual step only: the primal point stays, a multiplier reaches zero.
+        for (int k = 0; k < s.iq; ++k) u[static_cast<std::size_t>(k)] -= t * r(k);
+        u_plus += t;
+        is_active[static_cast<std::size_t>(active[static_cast<std::size_t>(l)] - me)] = 0;
+        active.erase(active.begin() + l);
+        u.erase(u.begin() + l);
+        s.remove(l);
+        continue;
+      }
+      x += t * z;
+      f += t * zn * (0.5 * t + u_plus);
+      for (int k = 0; k < s.iq; ++k) u[static_cast<std::size_t>(k)] -= t * r(k);
+      u_plus += t;
+      if (t2 <= t1) {
+        // Full step: p becomes active.
+        if (s.add(d)) {
+          active.push_back(me + p);
+          u.push_back(u_plus);
+          is_active[static_cast<std::size_t>(p)] = 1;
+        }
+        break;
+      }
+      // Partial step: drop the blocking constraint and continue with p.
+      is_active[static_cast<std::size_t>(active[static_cast<std::size_t>(l)] - me)] = 0;
+      active.erase(active.begin() + l);
+      u.erase(u.begin() + l);
+      s.remove(l);
+      sp = bin(p) - Ain.row(p).dot(x);
+      if (f >= options.cutoff) return finish(QpStatus::Cutoff);
+    }
+  }
+}
+
+}  // namespace footfall::planning
