@@ -66,6 +66,8 @@ class Chromium {
                                        "--no-first-run",
                                        "--no-default-browser-check",
                                        "--mute-audio",
+                                       // Containers often have a tiny /dev/shm.
+                                       "--disable-dev-shm-usage",
                                        "--remote-debugging-pipe",
                                        "--window-size=1280,800",
                                        user_data.c_str(),

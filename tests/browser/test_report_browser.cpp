@@ -78,12 +78,13 @@ class ReportPage {
     browser_.send("Page.navigate", {{"url", "file://" + html.string()}}, session_);
     loaded_ = browser_.waitForEvent("Page.loadEventFired", 60.0);
     // The viewer sets window.footfallViewer.ready once the scene is built and drawn.
-    for (int i = 0; i < 300 && !evaluate("!!(window.footfallViewer && window.footfallViewer.ready)").get<bool>(); ++i)
+    for (int i = 0; i < 600 && !(ready_ = evaluate("!!(window.footfallViewer && window.footfallViewer.ready)").get<bool>()); ++i)
       ::usleep(100000);
     open_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
   bool loaded() const { return loaded_; }
+  bool ready() const { return ready_; }
   double openSeconds() const { return open_s_; }
   const std::vector<std::string>& problems() const { return browser_.problems; }
 
@@ -103,6 +104,7 @@ class ReportPage {
   test::Chromium browser_;
   std::string session_;
   bool loaded_ = false;
+  bool ready_ = false;
   double open_s_ = 0.0;
 };
 
@@ -118,6 +120,9 @@ TEST(ReportBrowser, OpensOfflineDrawsTerrainAndStepsTheTimeline) {
 
   ReportPage page(dir, html);
   ASSERT_TRUE(page.loaded()) << "the page never fired its load event";
+  for (const auto& p : page.problems()) ADD_FAILURE() << "page problem while loading: " << p;
+  ASSERT_TRUE(page.ready()) << "the viewer never became ready";
+  const std::size_t load_problems = page.problems().size();
   const Json state0 = page.evaluate("window.footfallViewer.state()");
   ASSERT_TRUE(page.evaluate("window.footfallViewer.webgl").get<bool>()) << "no WebGL in headless chromium";
   EXPECT_EQ(page.evaluate("window.footfallViewer.replanCount").get<int>(), 3);
@@ -177,5 +182,5 @@ TEST(ReportBrowser, OpensOfflineDrawsTerrainAndStepsTheTimeline) {
   EXPECT_GT(cv::norm(error_view(roi), planned(roi), cv::NORM_L1), 1000.0);
   EXPECT_GT(analyse(error_view, roi).non_background, 0.25);
 
-  for (const auto& p : page.problems()) ADD_FAILURE() << "page problem: " << p;
+  for (std::size_t i = load_problems; i < page.problems().size(); ++i) ADD_FAILURE() << "page problem: " << page.problems()[i];
 }
