@@ -1,10 +1,37 @@
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "footfall/core/config.hpp"
 
 namespace footfall::fusion {
+
+/// Camera tracking (paper Sect. III-A): frame-to-model ICP + dense photometric term, coarse to
+/// fine, with the state-estimator motion as a prior.
+struct FusionTrackingConfig {
+  std::string mode = "fused";  ///< visual | kinematic | fused
+  int pyramid_levels = 3;
+  /// Gauss-Newton iterations per level, finest first (one entry per level).
+  std::vector<double> iterations = {6, 6, 8};
+  double image_scale = 0.5;  ///< resolution of the finest tracking level relative to the input
+  double max_correspondence_m = 0.06;
+  double max_normal_angle_deg = 35.0;
+  double icp_sigma_m = 0.01;              ///< point-to-plane residual scale (Huber threshold = 2 sigma)
+  double photometric_weight = 0.1;        ///< relative weight of the photometric term (0 = depth only)
+  double photometric_sigma = 0.05;        ///< intensity residual scale (intensity in [0, 1])
+  double prior_translation_sigma_m = 0.02;  ///< per-frame std of the state-estimator motion
+  double prior_rotation_sigma_deg = 1.0;
+  // Failure gates: a frame failing any falls back to the kinematic prediction.
+  double max_residual_rms_m = 0.03;
+  double min_inlier_fraction = 0.25;
+  double min_condition = 1e-5;  ///< smallest / largest eigenvalue of the normalised ICP Hessian
+  double max_pose_jump_m = 0.15;
+  double max_pose_jump_deg = 10.0;
+
+  void visitFields(ConfigVisitor& v);
+  void validate() const;
+};
 
 /// Rolling TSDF fusion and camera tracking (paper Sect. III).
 struct FusionConfig {
@@ -13,8 +40,21 @@ struct FusionConfig {
   double truncation_m = 0.04;          ///< base truncation band; widened by the depth sigma
   double truncation_sigma_scale = 3.0; ///< band = max(truncation_m, scale * sigma_z)
   double max_weight = 64.0;            ///< weight cap so the map can still forget
+  /// Inverse-variance weighting: a pixel with this depth sigma adds weight 1 (w = (s_ref / s)^2).
+  double weight_reference_sigma_m = 0.01;
+  bool carve_free_space = true;  ///< push voxels in front of the surface towards free space
+  double min_depth_m = 0.3;
+  double max_depth_m = 6.0;
   int min_observations = 8;            ///< voxels seen fewer times are excluded from outputs
+  double min_weight = 1.0;             ///< raycast / heightmap / mesh gate on the voxel weight
+  int threads = 2;                     ///< integration and raycast threads
+  /// Window placement: centred this far ahead of the camera (horizontal optical axis) and this far
+  /// above it; moved in whole blocks once the target leaves the centre by window_recenter_m.
+  double window_ahead_m = 1.5;
+  double window_height_offset_m = -0.8;
+  double window_recenter_m = 0.25;
   double heightmap_resolution_m = 0.01;
+  FusionTrackingConfig tracking;
 
   void visitFields(ConfigVisitor& v);
   void validate() const;

@@ -1,0 +1,47 @@
+#pragma once
+// Input of the fusion module: one depth frame with its per-pixel uncertainty. This is a
+// non-owning view so that any producer (the stereo module's DepthFrame, an RGB-D reader, a
+// renderer) can hand its buffers over without a copy; the application layer does the wiring.
+
+#include <cstddef>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "footfall/core/camera.hpp"
+
+namespace footfall::fusion {
+
+/// Row-major image view; stride in elements (0 means width).
+template <class T>
+struct ImageView {
+  const T* data = nullptr;
+  int width = 0;
+  int height = 0;
+  std::ptrdiff_t stride = 0;
+
+  bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
+  std::ptrdiff_t rowStride() const { return stride > 0 ? stride : width; }
+  const T& operator()(int u, int v) const { return data[v * rowStride() + u]; }
+  const T* row(int v) const { return data + v * rowStride(); }
+};
+
+struct FusionFrame {
+  PinholeCamera camera;
+  ImageView<float> depth_m;      ///< z depth in metres; NaN, inf or <= 0 = invalid
+  ImageView<float> sigma_m;      ///< optional per-pixel depth std; empty = default_sigma_m everywhere
+  double default_sigma_m = 0.01;
+  ImageView<float> intensity;    ///< optional grey image in [0, 1] (photometric tracking term)
+  double timestamp_s = 0.0;
+  /// The state estimator's camera pose (humanoid frame H:W), when there is one. Tracking uses
+  /// its frame-to-frame motion as prior; heightmaps use it for Eq. 1.
+  std::optional<Eigen::Isometry3d> T_world_camera_prior;
+
+  /// Throws Error(Input) naming the problem: camera invalid, a view whose size differs from the
+  /// camera, a non-positive default sigma.
+  void validate() const;
+  /// Pixels with a usable depth in [min_depth_m, max_depth_m].
+  int validDepthCount(double min_depth_m, double max_depth_m) const;
+};
+
+}  // namespace footfall::fusion

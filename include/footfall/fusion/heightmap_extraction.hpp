@@ -1,0 +1,56 @@
+#pragma once
+// Terrain heightmap read straight out of the TSDF (Sect. III-C): the top surface of every
+// column (first + to - zero crossing from above, sub-voxel by linear interpolation), moved into
+// the humanoid frame by the paper's Eq. 1 so that the map agrees with the kinematic state
+// estimate the walking controller uses.
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "footfall/core/heightmap.hpp"
+#include "footfall/fusion/tsdf_volume.hpp"
+
+namespace footfall::fusion {
+
+/// Eq. 1: T_HW_CW = T_HW_cam * T_CW_cam^-1 — the transform from the camera-tracking frame C:W
+/// (where the map is fused) to the humanoid frame H:W (where the state estimator lives), given
+/// the same camera's pose in both.
+Eigen::Isometry3d humanoidFromTracking(const Eigen::Isometry3d& T_HW_cam, const Eigen::Isometry3d& T_CW_cam);
+
+struct HeightmapExtractionOptions {
+  double resolution_m = 0.01;
+  double min_weight = 1.0;
+  int min_observations = 8;
+  double weight_reference_sigma_m = 0.01;  ///< variance = s_ref^2 / W + voxel^2 / 12
+  /// Output grid in the humanoid frame; default: the window's footprint mapped into H:W.
+  std::optional<GridGeometry> geometry;
+
+  static HeightmapExtractionOptions fromConfig(const FusionConfig& config);
+};
+
+/// Top-surface columns of the window at voxel resolution (frame C:W). Kept as an object so that
+/// its buffers are reused from frame to frame.
+class HeightmapExtractor {
+ public:
+  /// Heightmap of `volume` in the humanoid frame. Cells with no gated zero crossing are NaN.
+  Heightmap extract(const TsdfVolume& volume, const Eigen::Isometry3d& T_HW_CW, const HeightmapExtractionOptions& options);
+
+ private:
+  void scanColumns(const TsdfVolume& volume, const HeightmapExtractionOptions& options);
+  /// Column surface at world xy (C:W): nearest column, or bilinear when the four agree.
+  bool columnAt(double x, double y, float& z, float& var, int& obs, Eigen::Vector3f& n) const;
+
+  int nx_ = 0, ny_ = 0;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  ///< xy of the window's min corner
+  double vs_ = 0.01;
+  std::vector<float> z_, var_;
+  std::vector<int> obs_;
+  std::vector<Eigen::Vector3f> normal_;
+};
+
+/// Convenience wrapper around HeightmapExtractor.
+Heightmap extractHeightmap(const TsdfVolume& volume, const Eigen::Isometry3d& T_HW_CW, const HeightmapExtractionOptions& options);
+
+}  // namespace footfall::fusion

@@ -1,0 +1,127 @@
+#pragma once
+// Rolling, gravity-aligned TSDF volume (paper Sect. III-B, after Kintinuous). The window is a
+// dense grid of 8^3-voxel blocks addressed as a ring buffer: a voxel's storage slot is its
+// global integer index modulo the window size, so moving the window copies no voxel; the blocks
+// that leave the window are cleared and reused for the ones that enter. Voxel (i, j, k) of the
+// global lattice has its centre at ((i, j, k) + 0.5) * voxel_size in the tracking frame C:W,
+// whose z axis is up.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "footfall/fusion/config.hpp"
+#include "footfall/fusion/frame.hpp"
+#include "footfall/fusion/worker_pool.hpp"
+
+namespace footfall::fusion {
+
+struct Voxel {
+  float sdf_m = 0.0f;           ///< truncated signed distance along the ray, + in free space
+  std::uint16_t weight_q = 0;   ///< accumulated weight in units of 1/256
+  std::uint16_t observations = 0;  ///< frames in which the voxel was inside the truncation band
+
+  static constexpr float kWeightScale = 256.0f;
+  float weight() const { return weight_q / kWeightScale; }
+};
+
+/// Result of one integration call (for profiling and tests).
+struct IntegrationStats {
+  int active_blocks = 0;
+  std::int64_t voxels_updated = 0;
+  std::int64_t voxels_carved = 0;
+  int valid_pixels = 0;
+};
+
+class TsdfVolume {
+ public:
+  static constexpr int kBlock = 8;
+  static constexpr int kBlockVoxels = kBlock * kBlock * kBlock;
+
+  /// Allocates the window (all voxels empty) with its min corner at the lattice origin.
+  explicit TsdfVolume(const FusionConfig& config);
+  TsdfVolume(const TsdfVolume&) = delete;
+  TsdfVolume& operator=(const TsdfVolume&) = delete;
+  ~TsdfVolume();
+
+  const FusionConfig& config() const { return config_; }
+  double voxelSize() const { return voxel_size_; }
+  Eigen::Vector3i dims() const { return blocks_ * kBlock; }  ///< voxels per axis (multiples of 8)
+  Eigen::Vector3i originVoxel() const { return origin_block_ * kBlock; }
+  Eigen::Vector3d minCorner() const { return originVoxel().cast<double>() * voxel_size_; }
+  Eigen::Vector3d maxCorner() const { return (originVoxel() + dims()).cast<double>() * voxel_size_; }
+  std::size_t memoryBytes() const;
+
+  /// Moves the window so that its min corner is at `origin_voxel` rounded down to whole blocks.
+  /// Blocks leaving the window are cleared; voxels in the overlap keep their values.
+  void moveTo(const Eigen::Vector3i& origin_voxel);
+  /// Moves the window (in whole blocks) so that its centre is as close as possible to `centre`.
+  void centreOn(const Eigen::Vector3d& centre_world);
+  /// Centre of the window in the world.
+  Eigen::Vector3d centre() const { return 0.5 * (minCorner() + maxCorner()); }
+  void clear();
+
+  /// Projective integration of one depth frame seen from `T_world_camera` (Sect. III-B):
+  /// signed distance along the ray, truncation band max(truncation_m, scale * sigma), weight
+  /// (s_ref / sigma)^2 capped at max_weight, free-space carving of voxels in front of the band.
+  /// Runs on config.threads threads; allocates nothing after the first call.
+  IntegrationStats integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera);
+
+  // --- access -------------------------------------------------------------------------------
+  bool containsVoxel(const Eigen::Vector3i& g) const;
+  /// Voxel of global lattice index g; nullptr outside the window.
+  const Voxel* voxel(const Eigen::Vector3i& g) const;
+  Voxel* voxel(const Eigen::Vector3i& g);
+  /// Global index of the voxel whose cell contains p.
+  Eigen::Vector3i voxelIndexAt(const Eigen::Vector3d& p) const;
+  Eigen::Vector3d voxelCentre(const Eigen::Vector3i& g) const { return (g.cast<double>().array() + 0.5).matrix() * voxel_size_; }
+  /// Whether the voxel passes the output gates (weight >= min_weight, observations >= min_obs).
+  static bool usable(const Voxel& v, float min_weight_q, int min_observations) {
+    return v.weight_q > 0 && v.weight_q >= min_weight_q && v.observations >= min_observations;
+  }
+  /// Trilinear interpolation of the SDF at p; false if any of the 8 neighbours is outside the
+  /// window or fails the gates (the paper's minimum-weight post-processing + dynamic filter).
+  bool sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int min_observations, float& sdf,
+                       float* weight = nullptr) const;
+  /// Whether any voxel of the block containing global voxel g has weight.
+  bool blockHasData(const Eigen::Vector3i& g) const;
+  /// Number of voxels with weight > 0 (test/diagnostic; walks the whole window).
+  std::int64_t countObserved() const;
+
+  WorkerPool& workers() const { return *pool_; }
+
+  // Storage layout helpers (public for raycast, extraction and mesh code in this module).
+  int storageBlockOf(const Eigen::Vector3i& global_block) const;
+  Eigen::Vector3i globalBlockOfStorage(int storage_block) const;
+  const Voxel* blockData(int storage_block) const { return voxels_.data() + std::size_t(storage_block) * kBlockVoxels; }
+  bool storageBlockHasData(int storage_block) const { return block_has_data_[storage_block] != 0; }
+  int blockCount() const { return blocks_.prod(); }
+  Eigen::Vector3i blocksPerAxis() const { return blocks_; }
+  Eigen::Vector3i originBlock() const { return origin_block_; }
+
+ private:
+  void clearStorageBlock(int storage_block);
+  void markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool only_with_data);
+  void markBlock(const Eigen::Vector3i& global_block, bool only_with_data);
+
+  FusionConfig config_;
+  double voxel_size_;
+  Eigen::Vector3i blocks_;        ///< blocks per axis
+  Eigen::Vector3i origin_block_;  ///< global block index of the window's min corner
+  std::vector<Voxel> voxels_;
+  std::vector<std::uint8_t> block_has_data_;
+  std::vector<std::uint32_t> block_stamp_;
+  std::uint32_t stamp_ = 0;
+  std::vector<int> active_;  ///< storage blocks touched by the current frame (capacity = all)
+  std::vector<std::int64_t> worker_updates_, worker_carved_;
+  mutable std::unique_ptr<WorkerPool> pool_;
+};
+
+/// floor(a / b) for integers (b > 0).
+inline int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+inline int floorMod(int a, int b) { return a - floorDiv(a, b) * b; }
+
+}  // namespace footfall::fusion

@@ -1,0 +1,325 @@
+#include "footfall/fusion/tsdf_volume.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "footfall/core/error.hpp"
+
+namespace footfall::fusion {
+
+namespace {
+
+bool validDepth(float d, float dmin, float dmax) { return d >= dmin && d <= dmax; }  // false for NaN
+
+/// Depth at sub-pixel (u, v): bilinear when the four neighbours are valid and agree within
+/// `spread` (so discontinuities are never blended), else the nearest pixel. NaN if invalid.
+float lookupDepth(const ImageView<float>& depth, float u, float v, float dmin, float dmax, float spread) {
+  const int iu = static_cast<int>(std::floor(u)), iv = static_cast<int>(std::floor(v));
+  if (iu >= 0 && iv >= 0 && iu + 1 < depth.width && iv + 1 < depth.height) {
+    const float* r0 = depth.row(iv);
+    const float* r1 = depth.row(iv + 1);
+    const float d00 = r0[iu], d10 = r0[iu + 1], d01 = r1[iu], d11 = r1[iu + 1];
+    if (validDepth(d00, dmin, dmax) && validDepth(d10, dmin, dmax) && validDepth(d01, dmin, dmax) &&
+        validDepth(d11, dmin, dmax)) {
+      const float lo = std::min(std::min(d00, d10), std::min(d01, d11));
+      const float hi = std::max(std::max(d00, d10), std::max(d01, d11));
+      if (hi - lo <= spread) {
+        const float fu = u - iu, fv = v - iv;
+        return (1 - fv) * ((1 - fu) * d00 + fu * d10) + fv * ((1 - fu) * d01 + fu * d11);
+      }
+    }
+  }
+  const int nu = static_cast<int>(std::lround(u)), nv = static_cast<int>(std::lround(v));
+  if (nu < 0 || nv < 0 || nu >= depth.width || nv >= depth.height) return NAN;
+  const float d = depth(nu, nv);
+  return validDepth(d, dmin, dmax) ? d : NAN;
+}
+
+}  // namespace
+
+TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size_(config.voxel_size_m) {
+  config_.validate();
+  for (int a = 0; a < 3; ++a) {
+    const int voxels = static_cast<int>(std::ceil(config_.volume_size_m[a] / voxel_size_ - 1e-9));
+    blocks_[a] = std::max(1, (voxels + kBlock - 1) / kBlock);
+  }
+  origin_block_.setZero();
+  voxels_.assign(std::size_t(blockCount()) * kBlockVoxels, Voxel{});
+  block_has_data_.assign(blockCount(), 0);
+  block_stamp_.assign(blockCount(), 0);
+  active_.reserve(blockCount());
+  pool_ = std::make_unique<WorkerPool>(config_.threads);
+  worker_updates_.assign(pool_->threads(), 0);
+  worker_carved_.assign(pool_->threads(), 0);
+}
+
+TsdfVolume::~TsdfVolume() = default;
+
+std::size_t TsdfVolume::memoryBytes() const {
+  return voxels_.size() * sizeof(Voxel) + block_has_data_.size() + block_stamp_.size() * sizeof(std::uint32_t) +
+         active_.capacity() * sizeof(int);
+}
+
+int TsdfVolume::storageBlockOf(const Eigen::Vector3i& gb) const {
+  const int sx = floorMod(gb.x(), blocks_.x()), sy = floorMod(gb.y(), blocks_.y()), sz = floorMod(gb.z(), blocks_.z());
+  return (sz * blocks_.y() + sy) * blocks_.x() + sx;
+}
+
+Eigen::Vector3i TsdfVolume::globalBlockOfStorage(int s) const {
+  const Eigen::Vector3i sb(s % blocks_.x(), (s / blocks_.x()) % blocks_.y(), s / (blocks_.x() * blocks_.y()));
+  Eigen::Vector3i gb;
+  for (int a = 0; a < 3; ++a) gb[a] = origin_block_[a] + floorMod(sb[a] - origin_block_[a], blocks_[a]);
+  return gb;
+}
+
+void TsdfVolume::clearStorageBlock(int s) {
+  if (!block_has_data_[s]) return;
+  std::fill_n(voxels_.begin() + std::ptrdiff_t(s) * kBlockVoxels, kBlockVoxels, Voxel{});
+  block_has_data_[s] = 0;
+}
+
+void TsdfVolume::clear() {
+  for (int s = 0; s < blockCount(); ++s) clearStorageBlock(s);
+}
+
+void TsdfVolume::moveTo(const Eigen::Vector3i& origin_voxel) {
+  Eigen::Vector3i nb;
+  for (int a = 0; a < 3; ++a) nb[a] = floorDiv(origin_voxel[a], kBlock);
+  if (nb == origin_block_) return;
+  // A storage slot keeps its content only if it maps to the same global block in both windows.
+  for (int s = 0; s < blockCount(); ++s) {
+    if (!block_has_data_[s]) continue;
+    const Eigen::Vector3i old_gb = globalBlockOfStorage(s);
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && old_gb[a] >= nb[a] && old_gb[a] < nb[a] + blocks_[a];
+    if (!inside) clearStorageBlock(s);
+  }
+  origin_block_ = nb;
+}
+
+void TsdfVolume::centreOn(const Eigen::Vector3d& c) {
+  Eigen::Vector3i origin;
+  for (int a = 0; a < 3; ++a) {
+    const double half = 0.5 * blocks_[a] * kBlock * voxel_size_;
+    origin[a] = static_cast<int>(std::lround((c[a] - half) / (kBlock * voxel_size_))) * kBlock;
+  }
+  moveTo(origin);
+}
+
+bool TsdfVolume::containsVoxel(const Eigen::Vector3i& g) const {
+  for (int a = 0; a < 3; ++a) {
+    const int rel = g[a] - origin_block_[a] * kBlock;
+    if (rel < 0 || rel >= blocks_[a] * kBlock) return false;
+  }
+  return true;
+}
+
+const Voxel* TsdfVolume::voxel(const Eigen::Vector3i& g) const {
+  if (!containsVoxel(g)) return nullptr;
+  const Eigen::Vector3i gb(floorDiv(g.x(), kBlock), floorDiv(g.y(), kBlock), floorDiv(g.z(), kBlock));
+  const Eigen::Vector3i l = g - gb * kBlock;
+  return voxels_.data() + std::size_t(storageBlockOf(gb)) * kBlockVoxels + (l.z() * kBlock + l.y()) * kBlock + l.x();
+}
+
+Voxel* TsdfVolume::voxel(const Eigen::Vector3i& g) {
+  return const_cast<Voxel*>(static_cast<const TsdfVolume*>(this)->voxel(g));
+}
+
+Eigen::Vector3i TsdfVolume::voxelIndexAt(const Eigen::Vector3d& p) const {
+  return (p / voxel_size_).array().floor().cast<int>().matrix();
+}
+
+bool TsdfVolume::blockHasData(const Eigen::Vector3i& g) const {
+  if (!containsVoxel(g)) return false;
+  const Eigen::Vector3i gb(floorDiv(g.x(), kBlock), floorDiv(g.y(), kBlock), floorDiv(g.z(), kBlock));
+  return block_has_data_[storageBlockOf(gb)] != 0;
+}
+
+bool TsdfVolume::sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int min_observations, float& sdf,
+                                 float* weight) const {
+  const Eigen::Vector3d g = p / voxel_size_ - Eigen::Vector3d::Constant(0.5);
+  const Eigen::Vector3d f = g.array().floor();
+  const Eigen::Vector3i i0 = f.cast<int>();
+  const Eigen::Vector3d t = g - f;
+  const float min_q = min_weight * Voxel::kWeightScale;
+  double acc = 0, wacc = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3i o(c & 1, (c >> 1) & 1, (c >> 2) & 1);
+    const Voxel* v = voxel(i0 + o);
+    if (!v || !usable(*v, min_q, min_observations)) return false;
+    const double w = (o.x() ? t.x() : 1 - t.x()) * (o.y() ? t.y() : 1 - t.y()) * (o.z() ? t.z() : 1 - t.z());
+    acc += w * v->sdf_m;
+    wacc += w * v->weight();
+  }
+  sdf = static_cast<float>(acc);
+  if (weight) *weight = static_cast<float>(wacc);
+  return true;
+}
+
+std::int64_t TsdfVolume::countObserved() const {
+  std::int64_t n = 0;
+  for (const Voxel& v : voxels_) n += v.weight_q > 0;
+  return n;
+}
+
+void TsdfVolume::markBlock(const Eigen::Vector3i& gb, bool only_with_data) {
+  for (int a = 0; a < 3; ++a)
+    if (gb[a] < origin_block_[a] || gb[a] >= origin_block_[a] + blocks_[a]) return;
+  const int s = storageBlockOf(gb);
+  if (only_with_data && !block_has_data_[s]) return;
+  if (block_stamp_[s] == stamp_) return;
+  block_stamp_[s] = stamp_;
+  active_.push_back(s);
+}
+
+// Visits every block the segment a->b passes through (Amanatides-Woo traversal on the block grid).
+void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool only_with_data) {
+  const double bs = kBlock * voxel_size_;
+  const Eigen::Vector3d pa = a / bs, pb = b / bs;
+  Eigen::Vector3i cell = pa.array().floor().cast<int>();
+  const Eigen::Vector3i end = pb.array().floor().cast<int>();
+  const Eigen::Vector3d d = pb - pa;
+  Eigen::Vector3i step;
+  Eigen::Vector3d t_max, t_delta;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] > 0) {
+      step[k] = 1;
+      t_max[k] = (cell[k] + 1 - pa[k]) / d[k];
+      t_delta[k] = 1.0 / d[k];
+    } else if (d[k] < 0) {
+      step[k] = -1;
+      t_max[k] = (pa[k] - cell[k]) / -d[k];
+      t_delta[k] = -1.0 / d[k];
+    } else {
+      step[k] = 0;
+      t_max[k] = t_delta[k] = INFINITY;
+    }
+  }
+  const int max_steps = (end - cell).cwiseAbs().sum() + 1;
+  for (int i = 0; i < max_steps; ++i) {
+    markBlock(cell, only_with_data);
+    if (cell == end) break;
+    int k = 0;
+    if (t_max[1] < t_max[k]) k = 1;
+    if (t_max[2] < t_max[k]) k = 2;
+    if (t_max[k] > 1.0) break;
+    cell[k] += step[k];
+    t_max[k] += t_delta[k];
+  }
+}
+
+IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera) {
+  frame.validate();
+  if (!T_world_camera.matrix().allFinite()) fail(ErrorCategory::Input, "TSDF integration: camera pose is not finite");
+  IntegrationStats stats;
+  const PinholeCamera& cam = frame.camera;
+  const float dmin = static_cast<float>(std::max(config_.min_depth_m, 1e-3));
+  const float dmax = static_cast<float>(config_.max_depth_m);
+  const float trunc = static_cast<float>(config_.truncation_m);
+  const float sigma_scale = static_cast<float>(config_.truncation_sigma_scale);
+  const bool has_sigma = !frame.sigma_m.empty();
+  const float default_sigma = static_cast<float>(frame.default_sigma_m);
+
+  // 1. Blocks to visit: those holding the truncation band of a (sub-sampled) pixel ray, and,
+  //    for carving, blocks with data between the camera and the band. The pixel stride keeps
+  //    neighbouring rays less than half a block apart at the farthest depth.
+  ++stamp_;
+  if (stamp_ == 0) {  // wrapped: reset stamps so no block looks already marked
+    std::fill(block_stamp_.begin(), block_stamp_.end(), 0u);
+    stamp_ = 1;
+  }
+  active_.clear();
+  const double block_len = kBlock * voxel_size_;
+  const int stride = std::clamp(static_cast<int>(0.5 * block_len * std::min(cam.fx, cam.fy) / dmax), 1, 8);
+  const Eigen::Vector3d C = T_world_camera.translation();
+  const Eigen::Matrix3d R = T_world_camera.linear();
+  for (int v = 0; v < cam.height; v += stride) {
+    const float* drow = frame.depth_m.row(v);
+    for (int u = 0; u < cam.width; u += stride) {
+      const float d = drow[u];
+      if (!validDepth(d, dmin, dmax)) continue;
+      ++stats.valid_pixels;
+      const float sigma = has_sigma ? frame.sigma_m(u, v) : default_sigma;
+      const double band = std::max(trunc, sigma_scale * (std::isfinite(sigma) ? sigma : default_sigma));
+      const Eigen::Vector3d ray = R * cam.ray(u, v);  // z-depth 1
+      const double band_z = band / ray.norm();
+      const double z_lo = std::max<double>(d - band_z, dmin), z_hi = d + band_z;
+      markBlocksAlong(C + z_lo * ray, C + z_hi * ray, false);
+      if (config_.carve_free_space && z_lo > dmin) markBlocksAlong(C + dmin * ray, C + z_lo * ray, true);
+    }
+  }
+  stats.active_blocks = static_cast<int>(active_.size());
+
+  // 2. Voxel-centric projective update of the marked blocks, blocks handed out dynamically.
+  const Eigen::Isometry3f T_cw = T_world_camera.inverse().cast<float>();
+  const Eigen::Matrix3f Rcw = T_cw.linear();
+  const Eigen::Vector3f tcw = T_cw.translation();
+  const float fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
+  const float vs = static_cast<float>(voxel_size_);
+  const float sref2 = static_cast<float>(config_.weight_reference_sigma_m * config_.weight_reference_sigma_m);
+  const float max_w = static_cast<float>(config_.max_weight);
+  const bool carve = config_.carve_free_space;
+  std::atomic<int> next{0};
+  std::fill(worker_updates_.begin(), worker_updates_.end(), 0);
+  std::fill(worker_carved_.begin(), worker_carved_.end(), 0);
+  auto work = [&](int worker) {
+    std::int64_t updated = 0, carved = 0;
+    for (;;) {
+      const int idx = next.fetch_add(1, std::memory_order_relaxed);
+      if (idx >= static_cast<int>(active_.size())) break;
+      const int s = active_[idx];
+      const Eigen::Vector3i gb = globalBlockOfStorage(s);
+      Voxel* block = voxels_.data() + std::size_t(s) * kBlockVoxels;
+      bool any = block_has_data_[s] != 0;
+      for (int lz = 0; lz < kBlock; ++lz)
+        for (int ly = 0; ly < kBlock; ++ly) {
+          const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
+          Eigen::Vector3f pc = Rcw * p0 + tcw;
+          const Eigen::Vector3f dx = Rcw.col(0) * vs;
+          Voxel* row = block + (lz * kBlock + ly) * kBlock;
+          for (int lx = 0; lx < kBlock; ++lx, pc += dx) {
+            if (pc.z() < dmin) continue;
+            const float iz = 1.0f / pc.z();
+            const float xn = pc.x() * iz, yn = pc.y() * iz;
+            const float u = fx * xn + cx, v = fy * yn + cy;
+            if (!(u > -0.5f && v > -0.5f && u < cam.width - 0.5f && v < cam.height - 0.5f)) continue;
+            const int nu = static_cast<int>(u + 0.5f), nv = static_cast<int>(v + 0.5f);
+            float sigma = has_sigma ? frame.sigma_m(nu, nv) : default_sigma;
+            if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
+            const float band = std::max(trunc, sigma_scale * sigma);
+            const float d = lookupDepth(frame.depth_m, u, v, dmin, dmax, band);
+            if (!(d == d)) continue;
+            const float lambda = std::sqrt(1.0f + xn * xn + yn * yn);
+            float sdf = (d - pc.z()) * lambda;
+            if (sdf < -band) continue;  // occluded: behind the band
+            Voxel& vox = row[lx];
+            if (sdf > band) {
+              if (!carve || vox.weight_q == 0) continue;
+              sdf = band;  // free space in front of the surface: erase what has moved away
+              ++carved;
+            } else if (vox.observations < 65535) {
+              ++vox.observations;
+            }
+            const float w = std::clamp(sref2 / (sigma * sigma), 1.0f / Voxel::kWeightScale, max_w);
+            const float W = vox.weight();
+            vox.sdf_m = (W * vox.sdf_m + w * sdf) / (W + w);
+            vox.weight_q = static_cast<std::uint16_t>(std::lround(std::min(W + w, max_w) * Voxel::kWeightScale));
+            any = true;
+            ++updated;
+          }
+        }
+      block_has_data_[s] = any ? 1 : 0;
+    }
+    worker_updates_[worker] = updated;
+    worker_carved_[worker] = carved;
+  };
+  pool_->forEachWorker(work);
+  for (int w = 0; w < pool_->threads(); ++w) {
+    stats.voxels_updated += worker_updates_[w];
+    stats.voxels_carved += worker_carved_[w];
+  }
+  return stats;
+}
+
+}  // namespace footfall::fusion
