@@ -35,7 +35,7 @@ find_package(Threads REQUIRED)
 
 # Modules in dependency order (DESIGN.md §2). Each folder declares its own dependencies;
 # a module that is not present yet is simply skipped.
-set(FOOTFALL_MODULES core stereo sim fusion terrain planning eval io report autonomy)
+set(FOOTFALL_MODULES core stereo sim fusion terrain planning eval io report autonomy closedloop)
 set(FOOTFALL_PRESENT_MODULES "")
 foreach(module IN LISTS FOOTFALL_MODULES)
   if(EXISTS "${CMAKE_SOURCE_DIR}/src/${module}/CMakeLists.txt")

@@ -1,1 +1,3 @@
-footfall_add_module(autonomy DEPENDS core fusion terrain planning)
+# The loop talks to perception, segmentation and planning through interfaces.hpp; the
+# bindings to the concrete modules live in closedloop.
+footfall_add_module(autonomy DEPENDS core)

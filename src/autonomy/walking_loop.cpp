@@ -127,15 +127,22 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
     ev.regions = std::make_shared<const RegionSet>(stages.segment(*map));
   }
   const auto& cfg = options.autonomy;
-  ev.end_of_course = !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
+  // An empty set is a perception gap, not the end of the course: only terrain that exists but
+  // lies behind the robot ends the walk.
+  ev.end_of_course = !ev.regions->regions.empty() && !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
   if (options.user_goal) {
     ev.goal = options.user_goal;
     if ((predicted.midpoint().head<2>() - options.user_goal->head<2>()).norm() < cfg.goal_tolerance_m) ev.end_of_course = true;
   } else {
     ev.goal = navigationGoal(*ev.regions, predicted, cfg.heading_rad, cfg.goal_beyond_farthest_region_m);
   }
+  if (ev.regions->regions.empty()) {
+    ev.validation.reason = "no regions";
+    ev.latency_ms = msSince(start);
+    return ev;
+  }
   if (ev.end_of_course || !ev.goal) {
-    ev.validation.reason = ev.goal ? "no region ahead" : "no regions";
+    ev.validation.reason = "no region ahead";
     ev.end_of_course = true;
     ev.latency_ms = msSince(start);
     return ev;
@@ -144,6 +151,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   request.stance = predicted;
   request.first_swing = first_swing;
   request.regions = ev.regions;
+  request.map = map;
   request.goal = *ev.goal;
   request.max_steps = cfg.plan_steps;
   request.previous = previous;
@@ -175,7 +183,6 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
     fail(ErrorCategory::Internal, "walking loop: segment, plan and validate stages must all be set");
 
   const auto& cfg = options.autonomy;
-  const double swing_s = options.gait.swing_duration_s;
   const double support_s = options.gait.double_support_duration_s;
   const Clock::time_point wall_start = Clock::now();
   WalkResult result;
@@ -261,7 +268,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       // Liftoff of the next queued step.
       const Footstep step = queue.front();
       queue.pop_front();
-      robot.beginStep(step, t);
+      t = robot.beginStep(step, t);
       const Stance predicted = predictStance(robot.stanceEstimate(), step);
       waitForPerception(t);
       const Clock::time_point liftoff_wall = Clock::now();
@@ -270,7 +277,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       auto pending = std::async(std::launch::async, [&, snapshot, predicted, previous, side = opposite(step.side)] {
         return replan(stages, snapshot, predicted, side, &previous, options, *result.profiler, liftoff_wall);
       });
-      const double t_land = t + swing_s;
+      const double t_land = robot.touchdownTime();
       worker.advanceTo(t_land);  // perception keeps running while planning
 
       ReplanEvent ev;
@@ -296,7 +303,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       ev.executed_steps = static_cast<int>(result.steps.size());
       result.latency_ms.push_back(ev.latency_ms);
 
-      StepOutcome outcome = robot.completeStep(t_land);
+      StepOutcome outcome = robot.completeStep();
       if (!outcome.safe) ++result.unsafe_steps;
       result.steps.push_back(outcome);
       if (options.on_step) options.on_step(outcome, static_cast<int>(result.steps.size()));
@@ -305,7 +312,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       result.replans.push_back(std::move(ev));
       failures_standing = 0;
       stopped = false;
-      t = t_land + support_s;
+      t = outcome.touchdown_time_s;
       if (outcome.fell) {
         result.fell = true;
         result.halt_reason = "fell: " + outcome.note;

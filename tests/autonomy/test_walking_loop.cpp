@@ -49,31 +49,39 @@ Footstep foot(Side side, double x, double y) {
 
 class ExactRobot : public Robot {
  public:
-  ExactRobot() {
+  explicit ExactRobot(double swing_s = 0.5, double support_s = 0.2) : swing_s_(swing_s), support_s_(support_s) {
     stance_.left = foot(Side::Left, 0, 0.13);
     stance_.right = foot(Side::Right, 0, -0.13);
   }
   Stance stanceEstimate() const override { return stance_; }
-  void beginStep(const Footstep& target, double t_s) override {
-    ASSERT_FALSE(in_swing_) << "two feet in the air";
+  double beginStep(const Footstep& target, double t_s) override {
+    EXPECT_FALSE(in_swing_) << "two feet in the air";
     in_swing_ = true;
     target_ = target;
-    liftoffs.push_back(t_s);
+    const double liftoff = t_s + support_s_;  // double support (weight shift) before liftoff
+    liftoffs.push_back(liftoff);
+    touchdown_ = liftoff + swing_s_;
+    return liftoff;
   }
-  StepOutcome completeStep(double) override {
+  double touchdownTime() const override { return touchdown_; }
+  StepOutcome completeStep() override {
     in_swing_ = false;
     stance_.foot(target_.side) = target_;
     StepOutcome o;
     o.target = o.landed = target_;
     o.safe = std::abs(target_.position.y()) < 0.4 && target_.position.x() < 3.0;
+    o.touchdown_time_s = touchdown_;
     return o;
   }
   std::vector<double> liftoffs;
+
 
  private:
   Stance stance_;
   Footstep target_;
   bool in_swing_ = false;
+  double touchdown_ = 0.0;
+  double swing_s_, support_s_;
 };
 
 // Sees the walkway once the first frame (t = 0.1 s) has been consumed.
@@ -206,6 +214,9 @@ TEST(WalkingLoop, WalksToTheEndWithoutStoppingAndNeverTouchesTheSwingStep) {
     ++next_in_plan;
   }
   // Liftoffs are spaced by swing + double support on the simulated clock.
+  // The first frame arrives at 0.1 s: the robot plans at 0.2 s (one double support of waiting)
+  // and lifts off after its weight shift.
+  EXPECT_NEAR(robot.liftoffs[0], 0.4, 1e-12);
   EXPECT_NEAR(robot.liftoffs[1] - robot.liftoffs[0], 0.7, 1e-12);
   EXPECT_EQ(r.latency_ms.size(), r.steps.size());
   std::size_t planned = 0;  // replans that reached the planner (not end of course)
@@ -274,7 +285,7 @@ TEST(WalkingLoop, StuckWhenEveryPlanFails) {
 }
 
 TEST(WalkingLoop, LatePlansInRealtimeAreDroppedAndCounted) {
-  ExactRobot robot;
+  ExactRobot robot(0.05, 0.02);
   FakePerception perception;
   LoopStages s = stages();
   std::atomic<int> calls{0};

@@ -34,6 +34,7 @@ struct StepOutcome {
   Footstep landed;            ///< where the foot actually ended up (ground truth)
   bool safe = true;           ///< supported, within the controller's height/normal tolerance
   bool fell = false;          ///< the robot could not continue
+  double touchdown_time_s = 0.0;
   double supported_fraction = 1.0;
   double height_error_m = 0.0;
   double normal_error_deg = 0.0;
@@ -45,10 +46,13 @@ class Robot {
   virtual ~Robot() = default;
   /// The state estimator's current stance (may drift from ground truth).
   virtual Stance stanceEstimate() const = 0;
-  /// Foot `target.side` lifts off at `t_s` towards `target`.
-  virtual void beginStep(const Footstep& target, double t_s) = 0;
-  /// The swing foot touches down at `t_s`.
-  virtual StepOutcome completeStep(double t_s) = 0;
+  /// Commands the next step at `t_s` with both feet down. The robot shifts its weight (double
+  /// support) and lifts foot `target.side`; returns the liftoff time (>= t_s).
+  virtual double beginStep(const Footstep& target, double t_s) = 0;
+  /// Expected touchdown time of the step in swing.
+  virtual double touchdownTime() const = 0;
+  /// Finishes the swing; the outcome carries the touchdown time.
+  virtual StepOutcome completeStep() = 0;
 };
 
 class Perception {
@@ -68,6 +72,7 @@ struct PlanRequest {
   Stance stance;                        ///< predicted stance at the next double support
   Side first_swing = Side::Left;        ///< the foot that moves first in the new plan
   std::shared_ptr<const RegionSet> regions;
+  std::shared_ptr<const Heightmap> map;            ///< the snapshot the regions came from
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  ///< x, y, yaw
   int max_steps = 8;
   const FootstepPlan* previous = nullptr;          ///< queued plan, for warm starts

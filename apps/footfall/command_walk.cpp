@@ -1,0 +1,91 @@
+// footfall walk: the main job — a closed-loop walk over a simulated course.
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "footfall/closedloop/walk.hpp"
+#include "footfall/core/error.hpp"
+#include "footfall/core/log.hpp"
+#include "footfall/core/progress.hpp"
+#include "footfall/sim/reference_path.hpp"
+
+namespace footfall::cli {
+namespace {
+
+struct WalkArgs {
+  ConfigSources sources;
+  std::string course;
+  int seed = -1;
+  std::string perception = "stereo";
+  std::string out = "out/walk";
+  std::vector<double> goal;
+  bool realtime = false;
+};
+
+Eigen::Vector3d parseGoal(const std::vector<double>& g) {
+  if (g.size() != 3 || !std::isfinite(g[0]) || !std::isfinite(g[1]) || !std::isfinite(g[2]))
+    fail(ErrorCategory::Input, "--goal needs three finite numbers x,y,yaw");
+  return {g[0], g[1], g[2]};
+}
+
+int runWalk(const WalkArgs& args) {
+  Config config = loadConfig(args.sources);
+  if (!args.course.empty()) config.sim.course = args.course;
+  if (args.seed >= 0) config.sim.seed = args.seed;
+  if (args.realtime) config.autonomy.realtime = true;
+  config.validate();
+
+  const sim::Course course = sim::loadCourse(config.sim.course, configDirectory() / "courses", config.sim.seed,
+                                             config.sim.difficulty, config.robot);
+  closedloop::SimWalkOptions options;
+  options.config = config;
+  options.perception = args.perception;
+  if (!args.goal.empty()) options.goal = parseGoal(args.goal);
+
+  const double length_m = std::max(0.1, course.goal_x_m - course.start_xy.x());
+  ProgressBar bar(fmt::format("walk {} ({})", course.name, args.perception), static_cast<std::size_t>(std::ceil(length_m * 100)));
+  options.on_step = [&bar](int, double distance_m) { bar.set(static_cast<std::size_t>(distance_m * 100)); };
+  log().info("walking '{}' with {} perception, seed {}", course.name, args.perception, config.sim.seed);
+
+  const closedloop::SimWalkOutcome outcome = closedloop::runSimWalk(course, options);
+  bar.finish();
+  closedloop::writeRunFolder(args.out, outcome.record);
+
+  const io::RunMetrics& m = outcome.record.metrics;
+  std::cout << fmt::format("course {}: {} after {} steps ({})\n", m.course, m.completed ? "completed" : "NOT completed", m.steps,
+                           outcome.walk.halt_reason);
+  std::cout << fmt::format("  unsafe steps {}, stops {}, late plans {}, distance {:.2f} m in {:.1f} s ({:.2f} m/s), wall {:.1f} s\n",
+                           m.unsafe_steps, m.stops, m.late_plans, m.distance_m, m.sim_time_s, m.mean_speed_mps, m.wall_time_s);
+  std::cout << fmt::format("  liftoff -> plan latency p50 {:.1f} ms, p95 {:.1f} ms, max {:.1f} ms\n", m.latency_ms.p50_ms,
+                           m.latency_ms.p95_ms, m.latency_ms.max_ms);
+  if (m.map_error_m)
+    std::cout << fmt::format("  map error in regions: mean {:+.1f} mm, std {:.1f} mm, p95 {:.1f} mm, coverage {:.0f}%\n",
+                             1e3 * m.map_error_m->mean_m, 1e3 * m.map_error_m->std_m, 1e3 * m.map_error_m->p95_m,
+                             100 * m.map_error_m->coverage);
+  std::cout << fmt::format("  outputs: {}/ (metrics.json, report.html, figures/)\n", args.out);
+  return 0;
+}
+
+}  // namespace
+
+void registerWalkCommands(CLI::App& app, Context& context) {
+  auto args = std::make_shared<WalkArgs>();
+  args->sources.robot = "atlas";
+  auto* walk = app.add_subcommand("walk", "walk a simulated course closed loop (the main job)");
+  addConfigOptions(*walk, args->sources);
+  walk->add_option("--course", args->course, "course preset (configs/courses/<name>.yaml) or YAML path [uneven-gaps]");
+  walk->add_option("--seed", args->seed, "random seed (textures, noise, drift, random courses)")->check(CLI::NonNegativeNumber);
+  walk->add_option("--perception", args->perception, "stereo | gt")->check(CLI::IsMember({"stereo", "gt"}))->default_str("stereo");
+  walk->add_option("--out", args->out, "output folder")->default_str("out/walk");
+  walk->add_option("--goal", args->goal, "navigation goal x,y,yaw (default: 1 m beyond the farthest region)")
+      ->delimiter(',')
+      ->expected(3);
+  walk->add_flag("--realtime", args->realtime, "perception and planning against the wall clock");
+  walk->callback([&context, args] { context.action = [args] { return runWalk(*args); }; });
+}
+
+}  // namespace footfall::cli

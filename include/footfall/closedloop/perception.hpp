@@ -1,0 +1,79 @@
+#pragma once
+// Perception pipelines of the simulated closed loop, behind autonomy::Perception:
+//   gt     — ground-truth heights of every cell the head camera has seen (an upper bound);
+//   stereo — rendered stereo pair -> SGM -> speckle filter -> depth + sigma -> TSDF fusion ->
+//            heightmap (the paper's pipeline);
+// each at the camera rate of simulated time, reading the camera pose from the robot's recorded
+// timeline. Snapshots are expressed in the state estimator's frame H:W.
+
+#include <memory>
+#include <mutex>
+
+#include "footfall/autonomy/interfaces.hpp"
+#include "footfall/closedloop/sim_robot.hpp"
+#include "footfall/core/profiler.hpp"
+#include "footfall/footfall_config.hpp"
+#include "footfall/fusion/heightmap_extraction.hpp"
+#include "footfall/fusion/tsdf_volume.hpp"
+#include "footfall/sim/render.hpp"
+#include "footfall/stereo/matcher.hpp"
+
+namespace footfall::closedloop {
+
+/// Resamples a heightmap given in frame `src` into frame `dst` on `geometry` (nearest cell;
+/// exact for translations and yaw, first-order for small roll/pitch). Observation and variance
+/// layers follow the height.
+Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_dst_src, const GridGeometry& geometry);
+
+class GroundTruthPerception : public autonomy::Perception {
+ public:
+  GroundTruthPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler);
+  void advanceTo(double t_s) override;
+  double currentTime() const override;
+  std::shared_ptr<const Heightmap> snapshot() override;
+
+ private:
+  const sim::World& world_;
+  const SimRobot& robot_;
+  Config config_;
+  Profiler& profiler_;
+  sim::StereoRenderer renderer_;
+  Heightmap truth_;  ///< world frame, whole course
+  mutable std::mutex mutex_;
+  GridCountLayer seen_;
+  int next_frame_ = 0;
+  double time_s_ = -1.0;
+  Eigen::Isometry3d T_estimate_world_ = Eigen::Isometry3d::Identity();
+};
+
+class StereoPerception : public autonomy::Perception {
+ public:
+  StereoPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler);
+  ~StereoPerception() override;
+  void advanceTo(double t_s) override;
+  double currentTime() const override;
+  std::shared_ptr<const Heightmap> snapshot() override;
+
+  /// Fraction of pixels with a valid depth over all frames so far.
+  double validDepthFraction() const;
+
+ private:
+  void processFrame(int frame_index, double t_s);
+
+  const sim::World& world_;
+  const SimRobot& robot_;
+  Config config_;
+  Profiler& profiler_;
+  sim::StereoRenderer renderer_;
+  std::unique_ptr<stereo::Matcher> matcher_;
+  mutable std::mutex mutex_;  ///< guards the volume, the extractor and the latest pose
+  fusion::TsdfVolume volume_;
+  fusion::HeightmapExtractor extractor_;
+  Eigen::Isometry3d T_HW_CW_ = Eigen::Isometry3d::Identity();
+  bool has_frame_ = false;
+  int next_frame_ = 0;
+  double time_s_ = -1.0;
+  std::int64_t valid_pixels_ = 0, total_pixels_ = 0;
+};
+
+}  // namespace footfall::closedloop

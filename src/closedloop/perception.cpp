@@ -1,0 +1,200 @@
+#include "footfall/closedloop/perception.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "footfall/core/error.hpp"
+#include "footfall/core/pose.hpp"
+#include "footfall/stereo/depth.hpp"
+#include "footfall/stereo/speckle.hpp"
+
+namespace footfall::closedloop {
+namespace {
+
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+constexpr int kGroundTruthObservations = 1000;
+
+GridGeometry courseGrid(const sim::World& world, double resolution_m) {
+  const Eigen::Vector4d e = world.course().extent;  // x_min, x_max, y_min, y_max
+  return GridGeometry::covering(e[0], e[1], e[2], e[3], resolution_m);
+}
+
+int frameAtOrBefore(double t_s, double rate_hz) { return static_cast<int>(std::floor(t_s * rate_hz + 1e-9)); }
+
+}  // namespace
+
+Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_dst_src, const GridGeometry& geometry) {
+  Heightmap out = Heightmap::allocate(geometry, map.frame);
+  const Eigen::Isometry3d T_src_dst = T_dst_src.inverse();
+  const bool has_var = map.variance.size() > 0, has_obs = map.observations.size() > 0;
+  const bool has_normals = map.normal_z.size() > 0;
+  for (int r = 0; r < geometry.rows; ++r)
+    for (int c = 0; c < geometry.cols; ++c) {
+      const Eigen::Vector2d p = geometry.cellCenter(r, c);
+      // The dst column through p meets the src terrain near the src point below T_src_dst * p.
+      const Eigen::Vector3d q = T_src_dst * Eigen::Vector3d(p.x(), p.y(), 0.0);
+      const auto cell = map.geometry.cellAt(q.x(), q.y());
+      if (!cell || !map.known(cell->x(), cell->y())) continue;
+      const int sr = cell->x(), sc = cell->y();
+      const Eigen::Vector3d top = T_dst_src * Eigen::Vector3d(q.x(), q.y(), map.height(sr, sc));
+      out.height(r, c) = static_cast<float>(top.z());
+      if (has_var) out.variance(r, c) = map.variance(sr, sc);
+      if (has_obs) out.observations(r, c) = map.observations(sr, sc);
+      if (has_normals) {
+        const Eigen::Vector3d n = T_dst_src.linear() * Eigen::Vector3d(map.normal_x(sr, sc), map.normal_y(sr, sc), map.normal_z(sr, sc));
+        out.normal_x(r, c) = static_cast<float>(n.x());
+        out.normal_y(r, c) = static_cast<float>(n.y());
+        out.normal_z(r, c) = static_cast<float>(n.z());
+      }
+    }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+GroundTruthPerception::GroundTruthPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler)
+    : world_(world), robot_(robot), config_(config), profiler_(profiler), renderer_(world, config.sim) {
+  truth_ = sim::groundTruthHeightmap(world.staticScene(), courseGrid(world, config.fusion.heightmap_resolution_m), config.sim.threads);
+  seen_ = GridCountLayer::Zero(truth_.geometry.rows, truth_.geometry.cols);
+}
+
+void GroundTruthPerception::advanceTo(double t_s) {
+  const double rate = config_.sim.camera.rate_hz;
+  const double max_range = config_.stereo.max_depth_m;
+  for (int k = next_frame_; k <= frameAtOrBefore(t_s, rate); ++k) {
+    ScopedTimer timer(profiler_, "perception_frame");
+    const double tk = k / rate;
+    const CameraSample cam = robot_.cameraAt(tk);
+    const cv::Mat depth = renderer_.renderDepth(world_.staticScene(), cam.T_world_camera);
+    const PinholeCamera& K = renderer_.rig().left;
+    // A cell is seen when its true top surface projects into the image in front of the depth
+    // buffer (z-test), so every visible cell counts, however far away.
+    const Eigen::Isometry3d T_camera_world = cam.T_world_camera.inverse();
+    GridCountLayer hits = GridCountLayer::Zero(seen_.rows(), seen_.cols());
+    for (int r = 0; r < truth_.geometry.rows; ++r)
+      for (int c = 0; c < truth_.geometry.cols; ++c) {
+        if (!truth_.known(r, c)) continue;
+        const Eigen::Vector2d xy = truth_.geometry.cellCenter(r, c);
+        const Eigen::Vector3d p = T_camera_world * Eigen::Vector3d(xy.x(), xy.y(), truth_.height(r, c));
+        if (!(p.z() > 0) || p.z() > max_range) continue;
+        const auto uv = K.project(p);
+        if (!uv || !K.inImage(*uv)) continue;
+        const float z = depth.at<float>(static_cast<int>(std::lround(uv->y())), static_cast<int>(std::lround(uv->x())));
+        if (std::isfinite(z) && p.z() <= z + 0.02 + 0.01 * p.z()) hits(r, c) = 1;
+      }
+    std::lock_guard lock(mutex_);
+    seen_ += hits;
+    T_estimate_world_ = cam.T_estimate_camera * cam.T_world_camera.inverse();
+    next_frame_ = k + 1;
+  }
+  std::lock_guard lock(mutex_);
+  time_s_ = std::max(time_s_, t_s);
+}
+
+double GroundTruthPerception::currentTime() const {
+  std::lock_guard lock(mutex_);
+  return time_s_;
+}
+
+std::shared_ptr<const Heightmap> GroundTruthPerception::snapshot() {
+  std::lock_guard lock(mutex_);
+  if (next_frame_ == 0) return nullptr;
+  Heightmap seen = truth_;
+  for (int r = 0; r < seen.geometry.rows; ++r)
+    for (int c = 0; c < seen.geometry.cols; ++c) {
+      // Ground truth is exact: one sighting makes a cell fully observed.
+      seen.observations(r, c) = seen_(r, c) > 0 ? kGroundTruthObservations : 0;
+      if (seen_(r, c) == 0) {
+        seen.height(r, c) = kNaNf;
+        seen.variance(r, c) = kNaNf;
+      }
+    }
+  seen.frame = "humanoid";
+  return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, seen.geometry));
+}
+
+// ---------------------------------------------------------------------------------------------
+
+StereoPerception::StereoPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler)
+    : world_(world),
+      robot_(robot),
+      config_(config),
+      profiler_(profiler),
+      renderer_(world, config.sim),
+      matcher_(stereo::makeMatcher(config.stereo)),
+      volume_(config.fusion) {}
+
+StereoPerception::~StereoPerception() = default;
+
+void StereoPerception::processFrame(int k, double tk) {
+  const CameraSample cam = robot_.cameraAt(tk);
+  sim::StereoFrame pair;
+  {
+    ScopedTimer timer(profiler_, "render");
+    const auto scene = world_.sceneAt(tk, cam.body);
+    pair = renderer_.render(*scene, cam.T_world_camera, k, cam.motion);
+  }
+  const StereoRig& rig = renderer_.rig();
+  stereo::DepthFrame depth;
+  {
+    ScopedTimer timer(profiler_, "stereo");
+    cv::Mat disparity = matcher_->compute(pair.left, pair.right);
+    stereo::removeSpeckles(disparity, config_.stereo.speckleMinAreaPx(disparity.cols, disparity.rows),
+                           config_.stereo.speckle_max_diff_px);
+    depth = stereo::depthFromDisparity(disparity, rig, config_.stereo, pair.left, tk);
+  }
+  valid_pixels_ += depth.validCount();
+  total_pixels_ += static_cast<std::int64_t>(depth.width()) * depth.height();
+
+  fusion::FusionFrame frame;
+  frame.camera = rig.left;
+  frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
+  frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
+  frame.timestamp_s = tk;
+  frame.T_world_camera_prior = cam.T_estimate_camera;
+
+  // Without visual tracking the camera is placed at the state estimate, so the tracking frame
+  // C:W coincides with H:W and Eq. 1 is the identity.
+  const Eigen::Isometry3d T_CW_cam = cam.T_estimate_camera;
+  ScopedTimer timer(profiler_, "fusion");
+  std::lock_guard lock(mutex_);
+  const Eigen::Vector3d position = T_CW_cam.translation();
+  const Eigen::Vector3d axis = T_CW_cam.linear().col(2);
+  Eigen::Vector3d ahead(axis.x(), axis.y(), 0.0);
+  if (ahead.norm() < 1e-6) ahead = Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d target = position + config_.fusion.window_ahead_m * ahead.normalized() +
+                                 Eigen::Vector3d(0, 0, config_.fusion.window_height_offset_m);
+  if (!has_frame_ || (target - volume_.centre()).norm() > config_.fusion.window_recenter_m) volume_.centreOn(target);
+  volume_.integrate(frame, T_CW_cam);
+  T_HW_CW_ = fusion::humanoidFromTracking(cam.T_estimate_camera, T_CW_cam);
+  has_frame_ = true;
+}
+
+void StereoPerception::advanceTo(double t_s) {
+  const double rate = config_.sim.camera.rate_hz;
+  for (int k = next_frame_; k <= frameAtOrBefore(t_s, rate); ++k) {
+    ScopedTimer timer(profiler_, "perception_frame");
+    processFrame(k, k / rate);
+    next_frame_ = k + 1;
+  }
+  std::lock_guard lock(mutex_);
+  time_s_ = std::max(time_s_, t_s);
+}
+
+double StereoPerception::currentTime() const {
+  std::lock_guard lock(mutex_);
+  return time_s_;
+}
+
+std::shared_ptr<const Heightmap> StereoPerception::snapshot() {
+  std::lock_guard lock(mutex_);
+  if (!has_frame_) return nullptr;
+  auto options = fusion::HeightmapExtractionOptions::fromConfig(config_.fusion);
+  return std::make_shared<const Heightmap>(extractor_.extract(volume_, T_HW_CW_, options));
+}
+
+double StereoPerception::validDepthFraction() const {
+  return total_pixels_ == 0 ? 0.0 : static_cast<double>(valid_pixels_) / static_cast<double>(total_pixels_);
+}
+
+}  // namespace footfall::closedloop
