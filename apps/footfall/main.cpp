@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
 
   cli::Context context;
   cli::registerConfigCommands(app, context);
+  cli::registerPlanCommands(app, context);
   cli::registerSimCommands(app, context);
   cli::registerStereoCommands(app, context);
   cli::registerReportCommands(app, context);
