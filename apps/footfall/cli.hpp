@@ -30,5 +30,6 @@ void registerPlanCommands(CLI::App& app, Context& context);
 void registerSimCommands(CLI::App& app, Context& context);
 void registerStereoCommands(CLI::App& app, Context& context);
 void registerReportCommands(CLI::App& app, Context& context);
+void registerWalkCommands(CLI::App& app, Context& context);
 
 }  // namespace footfall::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   cli::registerSimCommands(app, context);
   cli::registerStereoCommands(app, context);
   cli::registerReportCommands(app, context);
+  cli::registerWalkCommands(app, context);
 
   try {
     app.parse(argc, argv);
