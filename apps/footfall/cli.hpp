@@ -31,5 +31,6 @@ void registerSimCommands(CLI::App& app, Context& context);
 void registerStereoCommands(CLI::App& app, Context& context);
 void registerReportCommands(CLI::App& app, Context& context);
 void registerWalkCommands(CLI::App& app, Context& context);
+void registerSegmentCommands(CLI::App& app, Context& context);
 
 }  // namespace footfall::cli

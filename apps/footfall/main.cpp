@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   cli::registerStereoCommands(app, context);
   cli::registerReportCommands(app, context);
   cli::registerWalkCommands(app, context);
+  cli::registerSegmentCommands(app, context);
 
   try {
     app.parse(argc, argv);

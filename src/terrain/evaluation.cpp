@@ -38,27 +38,28 @@ std::vector<Eigen::Vector2d> patchSamples(const ConvexPolygon2& patch, const Reg
 
 bool supportedAt(const GroundTruthQuery& truth, const std::vector<Eigen::Vector2d>& samples, double x, double y, double yaw,
                  const Plane* region_plane, const RegionEvalOptions& opt, bool allow_floor = true) {
+  // Supported = every test point of the patch rests on a true face that is not too steep and
+  // agrees with the reference plane (the region's, or the face under the patch centre) within
+  // the controller's tolerances. Coplanar neighbouring faces (blocks laid edge to edge) support
+  // a foot together; a crack, a step or a tilt change under the patch does not.
   const double c = std::cos(yaw), s = std::sin(yaw);
   const double cos_max_slope = std::cos(degToRad(opt.max_slope_deg));
-  int face = -1;
+  const double cos_max_normal = std::cos(degToRad(opt.normal_tolerance_deg));
+  std::optional<Plane> reference;
+  if (region_plane) reference = *region_plane;
   for (const auto& p : samples) {
     const double qx = x + c * p.x() - s * p.y(), qy = y + s * p.x() + c * p.y();
     const auto surface = truth(qx, qy);
     if (!surface) return false;
-    if (face < 0) {
-      face = surface->surface_id;
-      if (surface->is_floor && !allow_floor) return false;
-      if (std::abs(surface->plane.normal.z()) < cos_max_slope) return false;
-    } else if (surface->surface_id != face) {
-      return false;
-    }
-    if (region_plane) {
-      const auto zt = surface->plane.heightAt(qx, qy);
-      const auto zr = region_plane->heightAt(qx, qy);
-      if (!zt || !zr || std::abs(*zt - *zr) > opt.height_tolerance_m) return false;
-    }
+    if (surface->is_floor && !allow_floor) return false;
+    if (std::abs(surface->plane.normal.z()) < cos_max_slope) return false;
+    if (!reference) reference = surface->plane;
+    if (std::abs(surface->plane.normal.dot(reference->normal)) < cos_max_normal) return false;
+    const auto zt = surface->plane.heightAt(qx, qy);
+    const auto zr = reference->heightAt(qx, qy);
+    if (!zt || !zr || std::abs(*zt - *zr) > opt.height_tolerance_m) return false;
   }
-  return face >= 0;
+  return reference.has_value();
 }
 
 std::vector<double> yawSamples(double lo, double hi, int n) {

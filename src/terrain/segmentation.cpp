@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <deque>
+#include <optional>
+
+#include <Eigen/Eigenvalues>
 
 #include "footfall/core/angles.hpp"
 #include "footfall/core/error.hpp"
@@ -33,6 +36,34 @@ bool continuous(const Heightmap& map, double slope_x, double slope_y, int ri, in
   const double res = map.geometry.resolution_m;
   const double predicted = slope_x * (cj - ci) * res + slope_y * (rj - ri) * res;
   return std::abs(static_cast<double>(map.height(rj, cj)) - map.height(ri, ci) - predicted) <= max_step;
+}
+
+/// Total least-squares plane of the cell centres (as core's fitPlane, without copying the
+/// points: two passes over the cells).
+std::optional<PlaneFit> fitCells(const Heightmap& map, const std::vector<Eigen::Vector2i>& cells) {
+  if (cells.size() < 3) return std::nullopt;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : cells) centroid += cellPoint(map, p.x(), p.y());
+  centroid /= static_cast<double>(cells.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& p : cells) {
+    const Eigen::Vector3d d = cellPoint(map, p.x(), p.y()) - centroid;
+    scatter.noalias() += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  const Eigen::Vector3d ev = eig.eigenvalues();
+  if (!(ev(1) > 1e-12 * std::max(1.0, ev(2)))) return std::nullopt;  // collinear cells
+  PlaneFit fit;
+  fit.plane = Plane::fromPointNormal(centroid, eig.eigenvectors().col(0)).orientedUp();
+  fit.num_points = cells.size();
+  double sum_sq = 0.0;
+  for (const auto& p : cells) {
+    const double r = std::abs(fit.plane.signedDistance(cellPoint(map, p.x(), p.y())));
+    sum_sq += r * r;
+    fit.max_residual_m = std::max(fit.max_residual_m, r);
+  }
+  fit.rms_residual_m = std::sqrt(sum_sq / static_cast<double>(cells.size()));
+  return fit;
 }
 
 }  // namespace
@@ -65,7 +96,10 @@ SurfaceAnalysis analyzeSurface(const Heightmap& map, const TerrainConfig& config
     for (int c = 0; c < C; ++c) {
       const float z = map.height(r, c);
       if (!std::isfinite(z)) continue;
-      if (use_obs && map.observations(r, c) < config.min_observations) continue;
+      // A cell with exactly zero variance is ground truth (simulator rasters): its single
+      // "observation" is not a confidence, so the observation gate does not apply to it.
+      const bool exact = use_var && map.variance(r, c) == 0.0f;
+      if (use_obs && !exact && map.observations(r, c) < config.min_observations) continue;
       if (use_var) {
         const float v = map.variance(r, c);
         if (!std::isfinite(v) || v > config.max_height_variance_m2) continue;
@@ -77,36 +111,37 @@ SurfaceAnalysis analyzeSurface(const Heightmap& map, const TerrainConfig& config
   if (z_count == 0) return s;
   const double z_ref = z_sum / static_cast<double>(z_count);
 
-  // Integral images of the moments (1, x, y, z, xx, xy, yy, xz, yz, zz) of the gated cells, x/y in
-  // cell units, so every window's least-squares plane z = a x + b y + c costs O(1).
+  // Sliding-window sums of the moments (1, x, y, z, xx, xy, yy, xz, yz, zz) of the gated cells,
+  // x/y in cell units: per column a running sum over the window's rows, then a running sum
+  // along the row, so every window's least-squares plane z = a x + b y + c costs O(1) and the
+  // memory is one row (a full integral image would be 80 bytes per cell).
   constexpr int K = 10;
-  const std::size_t W = static_cast<std::size_t>(C) + 1;
-  std::vector<std::array<double, K>> I((static_cast<std::size_t>(R) + 1) * W, std::array<double, K>{});
-  for (int r = 0; r < R; ++r) {
-    std::array<double, K> row{};
-    for (int c = 0; c < C; ++c) {
-      if (s.gated(r, c)) {
-        const double x = c, y = r, z = map.height(r, c) - z_ref;
-        const std::array<double, K> m = {1, x, y, z, x * x, x * y, y * y, x * z, y * z, z * z};
-        for (int k = 0; k < K; ++k) row[k] += m[k];
-      }
-      auto& out = I[(static_cast<std::size_t>(r) + 1) * W + c + 1];
-      const auto& above = I[static_cast<std::size_t>(r) * W + c + 1];
-      for (int k = 0; k < K; ++k) out[k] = above[k] + row[k];
-    }
-  }
   const int half = std::max(1, static_cast<int>(std::lround(config.normal_radius_m / res)));
   const double cos_max_slope = std::cos(degToRad(config.max_slope_deg));
-  for (int r = 0; r < R; ++r)
+  std::vector<std::array<double, K>> column(static_cast<std::size_t>(C), std::array<double, K>{});
+  auto addRow = [&](int r, double sign) {
     for (int c = 0; c < C; ++c) {
       if (!s.gated(r, c)) continue;
-      const int r0 = std::max(0, r - half), r1 = std::min(R, r + half + 1);
-      const int c0 = std::max(0, c - half), c1 = std::min(C, c + half + 1);
-      std::array<double, K> m;
-      const auto &a = I[static_cast<std::size_t>(r1) * W + c1], &b = I[static_cast<std::size_t>(r0) * W + c1],
-                 &d = I[static_cast<std::size_t>(r1) * W + c0], &e = I[static_cast<std::size_t>(r0) * W + c0];
-      for (int k = 0; k < K; ++k) m[k] = a[k] - b[k] - d[k] + e[k];
-      const double n = m[0];
+      const double x = c, y = r, z = map.height(r, c) - z_ref;
+      const std::array<double, K> m = {1, x, y, z, x * x, x * y, y * y, x * z, y * z, z * z};
+      auto& col = column[static_cast<std::size_t>(c)];
+      for (int k = 0; k < K; ++k) col[k] += sign * m[k];
+    }
+  };
+  for (int r = 0; r < std::min(R, half); ++r) addRow(r, 1.0);
+  for (int r = 0; r < R; ++r) {
+    if (r + half < R) addRow(r + half, 1.0);
+    if (r - half - 1 >= 0) addRow(r - half - 1, -1.0);
+    std::array<double, K> m{};
+    for (int c = 0; c < std::min(C, half); ++c)
+      for (int k = 0; k < K; ++k) m[k] += column[static_cast<std::size_t>(c)][k];
+    for (int c = 0; c < C; ++c) {
+      if (c + half < C)
+        for (int k = 0; k < K; ++k) m[k] += column[static_cast<std::size_t>(c + half)][k];
+      if (c - half - 1 >= 0)
+        for (int k = 0; k < K; ++k) m[k] -= column[static_cast<std::size_t>(c - half - 1)][k];
+      if (!s.gated(r, c)) continue;
+      const double n = std::round(m[0]);
       if (n < 6) continue;
       const double mx = m[1] / n, my = m[2] / n, mz = m[3] / n;
       const double cxx = m[4] / n - mx * mx, cxy = m[5] / n - mx * my, cyy = m[6] / n - my * my;
@@ -126,6 +161,7 @@ SurfaceAnalysis analyzeSurface(const Heightmap& map, const TerrainConfig& config
       s.residual_m(r, c) = static_cast<float>(residual);
       if (residual <= config.max_fit_residual_m && 1.0 / norm >= cos_max_slope) s.planar(r, c) = 1;
     }
+  }
   return s;
 }
 
@@ -189,15 +225,9 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   std::vector<bool> alive(clusters.size(), false);
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     if (clusters[k].size() >= min_core_cells) {
-      std::vector<Eigen::Vector3d> pts;
-      pts.reserve(clusters[k].size());
-      for (const auto& p : clusters[k]) pts.push_back(cellPoint(map, p.x(), p.y()));
-      try {
-        core_plane[k] = fitPlane(pts).plane;
-        alive[k] = core_plane[k].normal.z() > 1e-3;
-      } catch (const Error&) {
-        alive[k] = false;
-      }
+      const auto fit = fitCells(map, clusters[k]);
+      alive[k] = fit && fit->plane.normal.z() > 1e-3;
+      if (alive[k]) core_plane[k] = fit->plane;
     }
     if (!alive[k])
       for (const auto& p : clusters[k]) label(p.x(), p.y()) = -1;
@@ -237,15 +267,13 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     seg.area_m2 = static_cast<double>(seg.cells.size()) * cell_area;
     bool keep = seg.area_m2 >= config.min_segment_area_m2;
     if (keep) {
-      std::vector<Eigen::Vector3d> pts;
-      pts.reserve(seg.cells.size());
       double obs = 0.0;
-      for (const auto& p : seg.cells) {
-        pts.push_back(cellPoint(map, p.x(), p.y()));
-        if (map.observations.size() != 0) obs += map.observations(p.x(), p.y());
-      }
+      if (map.observations.size() != 0)
+        for (const auto& p : seg.cells) obs += map.observations(p.x(), p.y());
       seg.mean_observations = obs / static_cast<double>(seg.cells.size());
-      seg.fit = fitPlane(pts);
+      const auto fit = fitCells(map, seg.cells);
+      if (!fit) continue;
+      seg.fit = *fit;
       keep = seg.fit.rms_residual_m <= config.max_fit_residual_m && seg.fit.plane.normal.z() >= cos_max_slope;
       if (!keep)
         log().debug("segmentation: dropped a segment of {} cells (plane RMS {:.4f} m, tilt {:.1f} deg)", seg.cells.size(),

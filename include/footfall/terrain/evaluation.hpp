@@ -19,7 +19,7 @@
 namespace footfall::terrain {
 
 struct GroundTruthSurface {
-  int surface_id = -1;  ///< one id per planar face
+  int surface_id = -1;  ///< one id per planar face (informational)
   Plane plane;          ///< the face's plane, normal up
   bool is_floor = false;  ///< the floor (not counted in coverage unless asked)
 };
@@ -31,7 +31,8 @@ struct RegionEvalOptions {
   int yaw_samples = 9;                ///< yaws over each region's interval (ends included)
   double patch_spacing_m = 0.01;      ///< support test points over the contact patch (edges always included)
   double edge_tolerance_m = 0.01;     ///< patch shrunk by this for the safety test (one grid cell; not for coverage)
-  double height_tolerance_m = 0.02;   ///< region plane vs true surface under the patch (controller: 2-3 cm)
+  double height_tolerance_m = 0.02;   ///< reference plane vs true surface under the patch (controller: 2-3 cm)
+  double normal_tolerance_deg = 2.0;  ///< reference plane vs true face normals (controller: ~2 deg)
   double max_slope_deg = 25.0;        ///< a true face steeper than this does not support a foot
   /// Truly steppable area for coverage: foot centres on this grid inside [x_min, x_max] x [y_min, y_max]
   /// whose foot is supported for every sampled yaw of heading +- yaw_half_range.
@@ -63,9 +64,9 @@ struct RegionSetEval {
   double max_height_error_m = 0.0;
 };
 
-/// True if the contact patch at (x, y, yaw) lies on one true face, not steeper than
-/// max_slope_deg, everywhere within height_tolerance of `region_plane` (pass nullptr to skip
-/// the height test).
+/// True if every test point of the contact patch at (x, y, yaw) lies on a true face not steeper
+/// than max_slope_deg whose normal and height agree with `region_plane` (nullptr: with the face
+/// under the patch centre) within normal_tolerance_deg and height_tolerance_m.
 bool footSupported(const GroundTruthQuery& truth, const ConvexPolygon2& patch, double x, double y, double yaw,
                    const Plane* region_plane, const RegionEvalOptions& options);
 

@@ -1,0 +1,204 @@
+// footfall segment: heightmap -> safe convex regions (regions.json, optional overlay PNG).
+// footfall eval regions: regions against the ground truth of a simulated course.
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli.hpp"
+#include "footfall/core/error.hpp"
+#include "footfall/core/json.hpp"
+#include "footfall/core/log.hpp"
+#include "footfall/io/heightmap_io.hpp"
+#include "footfall/io/regions_json.hpp"
+#include "footfall/sim/reference_path.hpp"
+#include "footfall/sim/world.hpp"
+#include "footfall/terrain/evaluation.hpp"
+#include "footfall/terrain/regions.hpp"
+#include "footfall/terrain/segmentation.hpp"
+
+namespace footfall::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void refuseToOverwriteInput(const fs::path& out, const fs::path& input, const char* what) {
+  std::error_code ec;
+  if (fs::exists(out, ec) && fs::exists(input, ec) && fs::equivalent(out, input, ec))
+    fail(ErrorCategory::Input, "{} '{}' is the input file; refusing to overwrite it", what, out.string());
+}
+
+/// Heightmap in grey (low dark), segments tinted, region polygons outlined, foot-centre sets
+/// at mid-yaw in white; +y up. At least 2 px per cell for small maps.
+cv::Mat renderOverlay(const Heightmap& map, const terrain::SegmentationResult& seg) {
+  const int R = map.geometry.rows, C = map.geometry.cols;
+  const int scale = std::max(1, std::min(4, 800 / std::max(R, C)));
+  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
+  for (int r = 0; r < R; ++r)
+    for (int c = 0; c < C; ++c)
+      if (std::isfinite(map.height(r, c))) {
+        zmin = std::min(zmin, map.height(r, c));
+        zmax = std::max(zmax, map.height(r, c));
+      }
+  cv::Mat img(R * scale, C * scale, CV_8UC3, cv::Scalar(40, 0, 40));
+  auto colour = [](int id) {
+    const unsigned h = static_cast<unsigned>(id) * 2654435761u;
+    return cv::Vec3b(static_cast<uchar>(80 + (h & 0x7f)), static_cast<uchar>(80 + ((h >> 8) & 0x7f)), static_cast<uchar>(80 + ((h >> 16) & 0x7f)));
+  };
+  for (int r = 0; r < R; ++r)
+    for (int c = 0; c < C; ++c) {
+      const float z = map.height(r, c);
+      if (!std::isfinite(z)) continue;
+      const double g = zmax > zmin ? (z - zmin) / (zmax - zmin) : 0.5;
+      cv::Vec3b px(static_cast<uchar>(40 + 150 * g), static_cast<uchar>(40 + 150 * g), static_cast<uchar>(40 + 150 * g));
+      const int label = seg.labels.size() ? seg.labels(r, c) : -1;
+      if (label >= 0) {
+        const cv::Vec3b k = colour(label);
+        for (int i = 0; i < 3; ++i) px[i] = static_cast<uchar>(0.5 * px[i] + 0.5 * k[i]);
+      }
+      cv::rectangle(img, cv::Rect(c * scale, (R - 1 - r) * scale, scale, scale), cv::Scalar(px[0], px[1], px[2]), cv::FILLED);
+    }
+  auto toPixel = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d q = (p - map.geometry.origin) / map.geometry.resolution_m * scale;
+    return cv::Point(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(R * scale - q.y())));
+  };
+  auto outline = [&](const ConvexPolygon2& poly, const cv::Scalar& c, int thickness) {
+    std::vector<cv::Point> pts;
+    for (const auto& v : poly.vertices()) pts.push_back(toPixel(v));
+    if (pts.size() >= 3) cv::polylines(img, std::vector<std::vector<cv::Point>>{pts}, true, c, thickness, cv::LINE_AA);
+  };
+  for (const auto& region : seg.regions.regions) {
+    outline(region.polygon, cv::Scalar(0, 200, 255), 2);
+    outline(terrain::footCentreSet({region.A, region.b}, 0.5 * (region.yaw_min_rad + region.yaw_max_rad)), cv::Scalar(255, 255, 255), 1);
+  }
+  return img;
+}
+
+void registerSegment(CLI::App& app, Context& context) {
+  struct Args {
+    ConfigSources sources;
+    std::string heightmap, out, overlay, shape = "inner";
+  };
+  auto a = std::make_shared<Args>();
+  a->sources.robot = "atlas";
+  auto* cmd = app.add_subcommand("segment", "safe convex footstep regions from a heightmap (regions.json)");
+  cmd->add_option("HEIGHTMAP", a->heightmap, "heightmap YAML sidecar (docs/formats.md)")->required();
+  cmd->add_option("--out", a->out, "regions.json to write")->required();
+  cmd->add_option("--overlay", a->overlay, "also draw the segments and regions over the heightmap (PNG)");
+  cmd->add_option("--shape", a->shape, "inner: convex regions inside each segment; hull: the paper's convex hull (baseline)")
+      ->check(CLI::IsMember({"inner", "hull"}));
+  addConfigOptions(*cmd, a->sources);
+  cmd->callback([&context, a] {
+    context.action = [a] {
+      const Config cfg = loadConfig(a->sources);
+      refuseToOverwriteInput(a->out, a->heightmap, "--out");
+      if (!a->overlay.empty()) refuseToOverwriteInput(a->overlay, a->heightmap, "--overlay");
+      const Heightmap map = io::readHeightmap(a->heightmap);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto seg = terrain::segmentTerrain(map, cfg.terrain, cfg.robot.foot,
+                                               a->shape == "hull" ? terrain::RegionShape::ConvexHull : terrain::RegionShape::Inner);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      io::writeRegions(a->out, seg.regions);
+      if (!a->overlay.empty()) {
+        bool ok = false;
+        try {
+          ok = cv::imwrite(a->overlay, renderOverlay(map, seg));
+        } catch (const cv::Exception& e) {
+          fail(ErrorCategory::Io, "cannot write '{}': {}", a->overlay, e.what());
+        }
+        if (!ok) fail(ErrorCategory::Io, "cannot write '{}'", a->overlay);
+      }
+      double area = 0.0;
+      for (const auto& r : seg.regions.regions) area += r.area_m2;
+      std::cout << fmt::format("{} regions ({:.3f} m^2) from {} planar segments in {:.1f} ms -> {}\n", seg.regions.regions.size(),
+                               area, seg.segments.size(), ms, a->out);
+      return 0;
+    };
+  });
+}
+
+/// Ground truth of a simulated course as the point query the evaluation uses: the top face
+/// under (x, y) (one id per face), its plane oriented up.
+terrain::GroundTruthQuery courseTruth(const sim::World& world) {
+  const sim::RayScene* scene = &world.staticScene();
+  const sim::Face* first = world.staticFaces().data();
+  return [scene, first](double x, double y) -> std::optional<terrain::GroundTruthSurface> {
+    const auto s = sim::surfaceAt(*scene, x, y);
+    if (!s || !s->face) return std::nullopt;
+    return terrain::GroundTruthSurface{static_cast<int>(s->face - first), s->face->plane.orientedUp(),
+                                       s->face->kind == sim::SurfaceKind::Floor};
+  };
+}
+
+void registerEvalRegions(CLI::App& app, Context& context) {
+  struct Args {
+    ConfigSources sources;
+    std::string regions, course, json;
+    int seed = 1;
+    double spacing_m = 0.01, coverage_spacing_m = 0.02;
+    int yaw_samples = 5;
+    bool include_floor = false;
+  };
+  auto a = std::make_shared<Args>();
+  a->sources.robot = "atlas";
+  CLI::App& group = commandGroup(app, "eval", "evaluate results against ground truth");
+  auto* cmd = group.add_subcommand("regions", "safe regions against a course's ground truth: unsupported area, coverage, plane errors");
+  cmd->add_option("REGIONS", a->regions, "regions.json")->required();
+  cmd->add_option("--course", a->course, "course preset name or course YAML")->required();
+  cmd->add_option("--seed", a->seed, "seed of a generated (random) course");
+  cmd->add_option("--json", a->json, "also write the figures as JSON");
+  cmd->add_option("--spacing", a->spacing_m, "foot-centre sampling inside each region, m");
+  cmd->add_option("--coverage-spacing", a->coverage_spacing_m, "sampling of the truly steppable area, m");
+  cmd->add_option("--yaw-samples", a->yaw_samples, "yaws sampled over each yaw interval");
+  cmd->add_flag("--include-floor", a->include_floor, "count the floor as steppable area for coverage");
+  addConfigOptions(*cmd, a->sources);
+  cmd->callback([&context, a] {
+    context.action = [a] {
+      ConfigSources sources = a->sources;
+      sources.overrides.push_back("sim.course=" + a->course);
+      sources.overrides.push_back(fmt::format("sim.seed={}", a->seed));
+      const Config cfg = loadConfig(sources);
+      if (!(a->spacing_m > 0) || !(a->coverage_spacing_m > 0) || a->yaw_samples < 1)
+        fail(ErrorCategory::Input, "--spacing and --coverage-spacing must be positive and --yaw-samples >= 1");
+      const RegionSet regions = io::readRegions(a->regions);
+      const sim::World world(sim::loadCourse(cfg.sim.course, configDirectory() / "courses", cfg.sim.seed, cfg.sim.difficulty, cfg.robot));
+      terrain::RegionEvalOptions opt;
+      opt.sample_spacing_m = a->spacing_m;
+      opt.coverage_spacing_m = a->coverage_spacing_m;
+      opt.yaw_samples = a->yaw_samples;
+      opt.edge_tolerance_m = a->spacing_m;
+      opt.max_slope_deg = cfg.terrain.max_slope_deg;
+      opt.heading_rad = cfg.terrain.course_heading_rad;
+      opt.yaw_half_range_rad = cfg.terrain.yaw_half_range_rad;
+      opt.coverage_includes_floor = a->include_floor;
+      opt.coverage_box = world.course().extent;
+      const auto e = terrain::evaluateRegions(regions, courseTruth(world), terrain::contactPatch(cfg.robot.foot), opt);
+      Json j = {{"regions", regions.regions.size()},
+                {"foot_centre_area_m2", e.foot_centre_area_m2},
+                {"unsupported_area_m2", e.unsupported_area_m2},
+                {"unsupported_fraction", e.unsupported_fraction},
+                {"steppable_area_m2", e.steppable_area_m2},
+                {"covered_area_m2", e.covered_area_m2},
+                {"coverage", e.coverage},
+                {"max_normal_error_deg", e.max_normal_error_deg},
+                {"max_height_error_m", std::isfinite(e.max_height_error_m) ? Json(e.max_height_error_m) : Json(nullptr)}};
+      if (!a->json.empty()) writeJsonFile(a->json, j);
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    };
+  });
+}
+
+}  // namespace
+
+void registerSegmentCommands(CLI::App& app, Context& context) {
+  registerSegment(app, context);
+  registerEvalRegions(app, context);
+}
+
+}  // namespace footfall::cli
