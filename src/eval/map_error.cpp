@@ -29,6 +29,11 @@ GridMask regionMask(const GridGeometry& g, const RegionSet& regions) {
   return mask;
 }
 
+GridMask mapErrorMask(const GridGeometry& geometry, const RegionSet& regions) {
+  if (regions.regions.empty()) return GridMask::Ones(geometry.rows, geometry.cols);
+  return regionMask(geometry, regions);
+}
+
 namespace {
 
 // Ground-truth height at the centre of map cell (r, c); NaN when unknown or outside.

@@ -76,13 +76,8 @@ void drawRegions(Canvas& canvas, const Axes& ax, const RegionSet& regions, const
 void title(Canvas& canvas, const std::string& s) { canvas.text(canvas.width() / 2.0, 30, s, 18, Align::Center, true); }
 
 eval::GridMask errorMask(const Heightmap& map, const RegionSet& regions, std::string& description) {
-  eval::GridMask mask = eval::regionMask(map.geometry, regions);
-  if (mask.count() > 0) {
-    description = "inside the safe regions";
-    return mask;
-  }
-  description = "all cells (the run has no regions)";
-  return eval::GridMask::Ones(map.geometry.rows, map.geometry.cols);
+  description = regions.regions.empty() ? "over the whole map (no safe regions)" : "inside the safe regions";
+  return eval::mapErrorMask(map.geometry, regions);
 }
 
 Figure differenceMap(const io::RunRecord& rec, const Heightmap& map, const Heightmap& truth, const std::string& source,

@@ -171,7 +171,7 @@ inline io::RunRecord syntheticRun(double resolution_m = 0.02) {
   m.mean_speed_mps = m.distance_m / m.sim_time_s;
   m.latency_ms = {27.0, 33.3, 34.0};
   m.stage_ms = {{"segmentation", {9.0, 9.9, 10.0}}, {"planning", {15.0, 17.7, 18.0}}, {"fusion", {30.0, 41.0, 45.0}}};
-  const eval::GridMask mask = eval::regionMask(rec.heightmap.geometry, rec.regions);
+  const eval::GridMask mask = eval::mapErrorMask(rec.heightmap.geometry, rec.regions);
   auto summary = [&](const Heightmap& map) {
     const auto s = eval::heightErrorStats(map, truth, &mask);
     return io::MapErrorSummary{s.mean_m, s.std_m, s.p95_abs_m, s.coverage, s.cells};

@@ -116,6 +116,20 @@ TEST(Figures, WrittenDecodableAndHistogramMatchesMetrics) {
   EXPECT_TRUE(std::filesystem::exists(dir / "report.html"));
 }
 
+TEST(Figures, WithoutRegionsTheHistogramCoversTheWholeMap) {
+  io::RunRecord rec = test::syntheticRun();
+  rec.regions.regions.clear();
+  const auto all = eval::heightErrorStats(rec.heightmap, *rec.ground_truth);
+  bool found = false;
+  for (const auto& f : report::renderFigures(rec))
+    if (f.name == "height_error_histogram_stereo.png") {
+      found = true;
+      EXPECT_EQ(f.values.at("cells").get<std::size_t>(), all.cells);
+      EXPECT_NEAR(printedMeanStd(f.values.at("printed")).second, all.std_m, 0.00005 + 1e-9);
+    }
+  EXPECT_TRUE(found);
+}
+
 TEST(Figures, LatencyFiguresNeedReplannings) {
   io::RunRecord rec = test::syntheticRun();
   rec.replans.clear();

@@ -18,6 +18,11 @@ using GridMask = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eig
 /// Cells of `geometry` whose centre lies inside the polygon of at least one region.
 GridMask regionMask(const GridGeometry& geometry, const RegionSet& regions);
 
+/// The cells over which a run's map error is reported (metrics.json map_error_m and the
+/// report's histograms): regionMask() when the set has regions, otherwise every cell (a run
+/// without regions, e.g. mapping only, is judged over the whole map).
+GridMask mapErrorMask(const GridGeometry& geometry, const RegionSet& regions);
+
 /// map - ground truth per cell of `map`'s grid; NaN where either is unknown. The ground truth
 /// is looked up at the cell centres, so the two grids need not match.
 GridLayer heightDifference(const Heightmap& map, const Heightmap& ground_truth);
