@@ -14,7 +14,6 @@
 #include "footfall/core/error.hpp"
 #include "footfall/core/json.hpp"
 #include "footfall/core/log.hpp"
-#include "footfall/core/plane.hpp"
 #include "footfall/io/stereo_dataset.hpp"
 #include "footfall/stereo/benchmark.hpp"
 #include "footfall/stereo/calibration.hpp"
@@ -111,37 +110,12 @@ stereo::StereoCalibration loadCalibration(const std::string& source, const std::
   return stereo::readCalibration(source, stereo::calibrationFormatFromName(format));
 }
 
-/// Total least squares plane with iterative trimming (points farther than 3 RMS, at least 2 cm,
-/// are dropped and the plane refit) so that objects standing on a floor do not bias it.
-struct TrimmedPlane {
-  PlaneFit fit;
-  double inlier_fraction = 0;
-};
-TrimmedPlane fitDominantPlane(const stereo::DepthFrame& f) {
-  std::vector<Eigen::Vector3d> pts;
-  for (int r = 0; r < f.height(); r += 2)
-    for (int c = 0; c < f.width(); c += 2)
-      if (f.valid.at<std::uint8_t>(r, c)) pts.push_back(f.rig.left.unproject(c, r, f.depth_m.at<float>(r, c)));
-  if (pts.size() < 100) fail(ErrorCategory::Numeric, "too few valid depth pixels ({}) to fit a plane", pts.size());
-  const std::size_t total = pts.size();
-  PlaneFit fit = fitPlane(pts);
-  for (int it = 0; it < 8; ++it) {
-    const double tol = std::max(0.02, 3.0 * fit.rms_residual_m);
-    std::vector<Eigen::Vector3d> keep;
-    for (const auto& p : pts)
-      if (std::abs(fit.plane.signedDistance(p)) <= tol) keep.push_back(p);
-    if (keep.size() == pts.size() || keep.size() < 100) break;
-    pts = std::move(keep);
-    fit = fitPlane(pts);
-  }
-  return {fit, static_cast<double>(pts.size()) / static_cast<double>(total)};
-}
-
 void registerMatch(CLI::App& group, Context& context) {
   struct Args {
     ConfigSources sources;
     std::string left, right, calib, out, calib_format = "auto";
     bool fit_plane = false;
+    double plane_rows_from = 0.0;
     double timestamp_s = 0;
   };
   auto a = std::make_shared<Args>();
@@ -154,6 +128,8 @@ void registerMatch(CLI::App& group, Context& context) {
   cmd->add_option("--calib-format", a->calib_format, "auto, opencv, ros, kalibr, dataset, euroc, middlebury")->default_str("auto");
   cmd->add_option("--out", a->out, "output folder (disparity.png = 16*d, depth.tiff, disparity_color.png)")->required();
   cmd->add_flag("--fit-plane", a->fit_plane, "fit the dominant plane to the depth and print its residual");
+  cmd->add_option("--plane-rows-from", a->plane_rows_from, "fit the plane only below this fraction of the image height (0-1)")
+      ->default_str("0");
   cmd->add_option("--timestamp", a->timestamp_s, "timestamp of the pair in seconds");
   addConfigOptions(*cmd, a->sources);
   cmd->callback([&context, a] {
@@ -184,7 +160,9 @@ void registerMatch(CLI::App& group, Context& context) {
       std::cout << fmt::format("valid depth: {:.2f}% of pixels in [{}, {}] m\n", 100.0 * static_cast<double>(r.depth.validCount()) / n,
                                cfg.stereo.min_depth_m, cfg.stereo.max_depth_m);
       if (a->fit_plane) {
-        const auto p = fitDominantPlane(r.depth);
+        if (!(a->plane_rows_from >= 0 && a->plane_rows_from < 1)) fail(ErrorCategory::Input, "--plane-rows-from must be in [0, 1)");
+        const int row0 = static_cast<int>(a->plane_rows_from * r.depth.height());
+        const auto p = stereo::fitDepthPlane(r.depth, cv::Rect(0, row0, r.depth.width(), r.depth.height() - row0));
         std::cout << fmt::format("plane: normal ({:.4f}, {:.4f}, {:.4f})  distance {:.4f} m  rms residual {:.4f} m  inliers {:.1f}%\n",
                                  p.fit.plane.normal.x(), p.fit.plane.normal.y(), p.fit.plane.normal.z(), p.fit.plane.offset,
                                  p.fit.rms_residual_m, 100.0 * p.inlier_fraction);

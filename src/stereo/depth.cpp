@@ -1,5 +1,6 @@
 #include "footfall/stereo/depth.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -53,6 +54,35 @@ DepthFrame depthFromDisparity(const cv::Mat& disparity, const StereoRig& rig, co
     }
   }
   return f;
+}
+
+DepthPlaneFit fitDepthPlane(const DepthFrame& frame, cv::Rect roi, double min_tol_m, int stride_px) {
+  if (roi.empty()) roi = cv::Rect(0, 0, frame.width(), frame.height());
+  roi &= cv::Rect(0, 0, frame.width(), frame.height());
+  if (stride_px < 1) fail(ErrorCategory::Input, "fitDepthPlane: stride must be >= 1");
+  std::vector<Eigen::Vector3d> pts;
+  for (int r = roi.y; r < roi.y + roi.height; r += stride_px)
+    for (int c = roi.x; c < roi.x + roi.width; c += stride_px)
+      if (frame.valid.at<std::uint8_t>(r, c)) pts.push_back(frame.rig.left.unproject(c, r, frame.depth_m.at<float>(r, c)));
+  if (pts.size() < 100) fail(ErrorCategory::Numeric, "too few valid depth pixels ({}) to fit a plane", pts.size());
+  DepthPlaneFit out;
+  out.num_valid = pts.size();
+  PlaneFit fit = fitPlane(pts);
+  std::vector<Eigen::Vector3d> inliers = pts;
+  for (int it = 0; it < 20; ++it) {
+    const double tol = std::max(min_tol_m, 2.5 * fit.rms_residual_m);
+    std::vector<Eigen::Vector3d> keep;
+    for (const auto& p : pts)
+      if (std::abs(fit.plane.signedDistance(p)) <= tol) keep.push_back(p);
+    if (keep.size() < 100) break;
+    const bool same = keep.size() == inliers.size();
+    inliers = std::move(keep);
+    fit = fitPlane(inliers);
+    if (same) break;
+  }
+  out.fit = fit;
+  out.inlier_fraction = static_cast<double>(inliers.size()) / static_cast<double>(pts.size());
+  return out;
 }
 
 cv::Mat disparityToFixed16(const cv::Mat& disparity) {

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "footfall/core/camera.hpp"
+#include "footfall/core/plane.hpp"
 #include "footfall/stereo/calibration.hpp"
 #include "footfall/stereo/config.hpp"
 #include "footfall/stereo/matcher.hpp"
@@ -37,6 +38,16 @@ struct DepthFrame {
 /// intensity and rig sizes differ.
 DepthFrame depthFromDisparity(const cv::Mat& disparity, const StereoRig& rig, const StereoConfig& config, const cv::Mat& left_intensity,
                               double timestamp_s);
+
+/// Dominant plane of a depth frame inside `roi` (empty = whole image): total least squares,
+/// then repeatedly refit on points within max(min_tol_m, 2.5 RMS) of the plane, so that objects
+/// standing on a floor do not bias the floor. Throws Error(Numeric) for < 100 valid points.
+struct DepthPlaneFit {
+  PlaneFit fit;                ///< on the inliers; plane in the camera frame
+  double inlier_fraction = 0;  ///< of the valid pixels in the roi
+  std::size_t num_valid = 0;
+};
+DepthPlaneFit fitDepthPlane(const DepthFrame& frame, cv::Rect roi = cv::Rect(), double min_tol_m = 0.01, int stride_px = 2);
 
 /// Disparity as 16-bit PNG-ready fixed point (value = round(16 * d), 0 = invalid or d <= 0).
 cv::Mat disparityToFixed16(const cv::Mat& disparity);
