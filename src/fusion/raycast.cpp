@@ -12,6 +12,7 @@ RaycastOptions RaycastOptions::fromConfig(const FusionConfig& config) {
   o.max_depth_m = config.max_depth_m;
   o.min_weight = config.min_weight;
   o.min_observations = config.min_observations;
+  o.unknown_step_m = std::max(0.5 * config.truncation_m, config.voxel_size_m);
   return o;
 }
 
@@ -74,6 +75,7 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
   const float min_w = static_cast<float>(options.min_weight);
   const float min_q = min_w * Voxel::kWeightScale;
   const int min_obs = options.min_observations;
+  const double unknown_step = std::max(options.unknown_step_m, 0.5 * vs);
   const Eigen::Vector3f nan3 = Eigen::Vector3f::Constant(NAN);
   std::atomic<int> next_row{0};
 
@@ -101,7 +103,7 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
       const Voxel* vox = volume.voxel(g);
       if (!vox || !TsdfVolume::usable(*vox, min_q, min_obs)) {
         prev_valid = false;
-        t += vs;
+        t += unknown_step;
         continue;
       }
       float sdf = vox->sdf_m;

@@ -144,6 +144,26 @@ bool TsdfVolume::sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int
   const Eigen::Vector3d t = g - f;
   const float min_q = min_weight * Voxel::kWeightScale;
   double acc = 0, wacc = 0;
+  // Fast path: all eight neighbours in one block (7/8 of the lattice per axis).
+  const Eigen::Vector3i gb(floorDiv(i0.x(), kBlock), floorDiv(i0.y(), kBlock), floorDiv(i0.z(), kBlock));
+  const Eigen::Vector3i l = i0 - gb * kBlock;
+  if (l.x() < kBlock - 1 && l.y() < kBlock - 1 && l.z() < kBlock - 1) {
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) inside = inside && gb[a] >= origin_block_[a] && gb[a] < origin_block_[a] + blocks_[a];
+    if (!inside) return false;
+    const Voxel* base = voxels_.data() + std::size_t(storageBlockOf(gb)) * kBlockVoxels + (l.z() * kBlock + l.y()) * kBlock + l.x();
+    for (int c = 0; c < 8; ++c) {
+      const int ox = c & 1, oy = (c >> 1) & 1, oz = (c >> 2) & 1;
+      const Voxel& v = base[(oz * kBlock + oy) * kBlock + ox];
+      if (!usable(v, min_q, min_observations)) return false;
+      const double w = (ox ? t.x() : 1 - t.x()) * (oy ? t.y() : 1 - t.y()) * (oz ? t.z() : 1 - t.z());
+      acc += w * v.sdf_m;
+      wacc += w * v.weight();
+    }
+    sdf = static_cast<float>(acc);
+    if (weight) *weight = static_cast<float>(wacc);
+    return true;
+  }
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3i o(c & 1, (c >> 1) & 1, (c >> 2) & 1);
     const Voxel* v = voxel(i0 + o);

@@ -17,6 +17,9 @@ struct RaycastOptions {
   double max_depth_m = 6.0;
   double min_weight = 1.0;
   int min_observations = 8;
+  /// Step through voxels that fail the gates: half the truncation band, so that the + side of
+  /// any gated surface (at least one band thick) is still sampled.
+  double unknown_step_m = 0.02;
 
   static RaycastOptions fromConfig(const FusionConfig& config);
 };

@@ -1,0 +1,183 @@
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "footfall/core/pose.hpp"
+#include "footfall/fusion/pipeline.hpp"
+#include "fusion/synthetic_scene.hpp"
+
+namespace footfall::fusion {
+namespace {
+
+using test::Box;
+using test::lookingDown;
+using test::renderDepth;
+using test::renderIntensity;
+using test::SyntheticScene;
+
+SyntheticScene blocksScene() {
+  SyntheticScene s;
+  s.boxes.push_back({{0.2, -0.5, 0.0}, {0.6, -0.1, 0.15}});
+  s.boxes.push_back({{0.3, 0.1, 0.0}, {0.7, 0.5, 0.3}});
+  s.boxes.push_back({{0.9, -0.3, 0.0}, {1.2, 0.2, 0.22}});
+  s.boxes.push_back({{-0.2, 0.5, 0.0}, {0.1, 0.8, 0.4}});
+  return s;
+}
+
+/// The blocks plus two walls: depth-only ICP needs vertical structure to fix x, y and yaw
+/// (over bare terrain it needs the prior, see FusedTracking... and the photometric test).
+SyntheticScene blocksWithWalls() {
+  SyntheticScene s = blocksScene();
+  s.boxes.push_back({{1.6, -1.5, 0.0}, {1.8, 1.5, 1.0}});
+  s.boxes.push_back({{-1.0, 1.1, 0.0}, {1.8, 1.3, 0.8}});
+  return s;
+}
+
+FusionConfig trackingConfig(const std::string& mode) {
+  FusionConfig c;
+  c.voxel_size_m = 0.02;
+  c.volume_size_m = {3.2, 3.2, 1.28};
+  c.truncation_m = 0.06;
+  c.min_observations = 3;
+  c.window_ahead_m = 1.2;
+  c.tracking.mode = mode;
+  c.tracking.image_scale = 1.0;
+  return c;
+}
+
+PinholeCamera camera() { return PinholeCamera::fromFov(160, 120, 80.0 * M_PI / 180, 65.0 * M_PI / 180); }
+
+Eigen::Isometry3d truePose(int i) {
+  return lookingDown({-0.9 + 0.012 * i, 0.15 * std::sin(0.05 * i), 1.3 + 0.05 * std::sin(0.07 * i)}, 0.1 * std::sin(0.04 * i),
+                     0.8 + 0.05 * std::cos(0.06 * i));
+}
+
+struct SequenceRun {
+  double ate_rmse = 0, prior_ate_rmse = 0;
+  int tracked = 0, fallback = 0;
+};
+
+/// Runs the pipeline over `n` frames; the prior (when given) drifts `drift_per_frame` in x and
+/// 0.05 deg of yaw per frame.
+SequenceRun runSequence(FusionConfig cfg, int n, bool with_prior, double drift_per_frame, bool texture, const SyntheticScene& scene) {
+  FusionPipeline pipe(cfg);
+  const PinholeCamera cam = camera();
+  SequenceRun run;
+  Eigen::Isometry3d drift = Eigen::Isometry3d::Identity();
+  double se = 0, se_prior = 0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Isometry3d T = truePose(i);
+    const auto depth = renderDepth(scene, cam, T);
+    const auto intensity = renderIntensity(scene, cam, T);
+    FusionFrame f = test::makeFrame(cam, depth, 0.005);
+    if (texture) f.intensity = {intensity.data(), cam.width, cam.height, 0};
+    f.timestamp_s = i / 15.0;
+    const Eigen::Isometry3d prior = drift * T;
+    if (with_prior) f.T_world_camera_prior = prior;
+    if (i == 0) pipe.setInitialPose(T);
+    const FrameResult r = pipe.process(f);
+    if (i > 0) {
+      run.tracked += r.tracking.status == TrackingStatus::Tracked;
+      run.fallback += r.tracking.status == TrackingStatus::Fallback;
+    }
+    se += std::pow(translationDistance(r.tracking.T_world_camera, T), 2);
+    se_prior += std::pow(translationDistance(prior, T), 2);
+    drift = poseFromXYZRPY(drift_per_frame, 0, 0, 0, 0, 0.05 * M_PI / 180) * drift;
+  }
+  run.ate_rmse = std::sqrt(se / n);
+  run.prior_ate_rmse = std::sqrt(se_prior / n);
+  return run;
+}
+
+TEST(Tracking, VisualTrackingFollowsTheCameraOverBlocks) {
+  const SequenceRun run = runSequence(trackingConfig("visual"), 40, false, 0.0, false, blocksWithWalls());
+  EXPECT_GE(run.tracked, 38);
+  EXPECT_LT(run.ate_rmse, 0.006);
+}
+
+TEST(Tracking, FusedTrackingDriftsLessThanTheStateEstimate) {
+  const SequenceRun run = runSequence(trackingConfig("fused"), 40, true, 0.003, false, blocksScene());
+  EXPECT_GT(run.prior_ate_rmse, 0.05);
+  EXPECT_LT(run.ate_rmse, 0.25 * run.prior_ate_rmse);
+  EXPECT_GE(run.tracked, 35);
+}
+
+TEST(Tracking, KinematicModeUsesThePriorMotion) {
+  const SequenceRun run = runSequence(trackingConfig("kinematic"), 20, true, 0.003, false, blocksScene());
+  EXPECT_EQ(run.tracked, 0);
+  // Relative to the first frame the kinematic pose drifts with the prior (the first pose is exact).
+  EXPECT_GT(run.ate_rmse, 0.02);
+}
+
+TEST(Tracking, PhotometricTermConstrainsAFlatTexturedFloor) {
+  // A plane alone leaves x, y and yaw free for point-to-plane ICP; the texture pins them down.
+  SyntheticScene floor;
+  FusionConfig depth_only = trackingConfig("visual");
+  depth_only.tracking.photometric_weight = 0.0;
+  const SequenceRun without = runSequence(depth_only, 30, false, 0.0, true, floor);
+  EXPECT_GT(without.fallback, 20) << "a bare plane must trip the conditioning gate";
+  FusionConfig with_photo = trackingConfig("visual");
+  with_photo.tracking.photometric_weight = 1.0;
+  with_photo.tracking.min_condition = 0.0;
+  const SequenceRun with = runSequence(with_photo, 30, false, 0.0, true, floor);
+  EXPECT_GE(with.tracked, 27);
+  EXPECT_LT(with.ate_rmse, 0.015);
+}
+
+TEST(Tracking, PoseJumpFallsBackToThePrediction) {
+  FusionConfig cfg = trackingConfig("visual");
+  FusionPipeline pipe(cfg);
+  const PinholeCamera cam = camera();
+  const SyntheticScene scene = blocksWithWalls();
+  for (int i = 0; i < 6; ++i) {
+    const auto depth = renderDepth(scene, cam, truePose(0));
+    if (i == 0) pipe.setInitialPose(truePose(0));
+    pipe.process(test::makeFrame(cam, depth));
+  }
+  // The camera teleports 0.6 m sideways: ICP cannot explain it within the gates.
+  Eigen::Isometry3d far = truePose(0);
+  far.translation().y() += 0.6;
+  const auto depth = renderDepth(scene, cam, far);
+  const Eigen::Isometry3d before = pipe.cameraPose();
+  EXPECT_LT(translationDistance(before, truePose(0)), 0.01);
+  const FrameResult r = pipe.process(test::makeFrame(cam, depth));
+  EXPECT_EQ(r.tracking.status, TrackingStatus::Fallback);
+  EXPECT_FALSE(r.tracking.failure.empty());
+  EXPECT_LT(translationDistance(r.tracking.T_world_camera, before), 1e-9);  // no prior: constant position
+}
+
+TEST(Pipeline, SkipsEmptyFramesAndPriorJumps) {
+  FusionConfig cfg = trackingConfig("fused");
+  FusionPipeline pipe(cfg);
+  const PinholeCamera cam = camera();
+  const SyntheticScene scene = blocksScene();
+  for (int i = 0; i < 5; ++i) {
+    const auto depth = renderDepth(scene, cam, truePose(i));
+    FusionFrame f = test::makeFrame(cam, depth);
+    f.T_world_camera_prior = truePose(i);
+    pipe.process(f);
+  }
+  const std::int64_t observed = pipe.volume().countObserved();
+  std::vector<float> nan_depth(std::size_t(cam.width) * cam.height, NAN);
+  FusionFrame empty = test::makeFrame(cam, nan_depth);
+  empty.T_world_camera_prior = truePose(5);
+  const FrameResult r = pipe.process(empty);
+  EXPECT_FALSE(r.integrated);
+  EXPECT_NE(r.skip_reason.find("valid depth"), std::string::npos);
+  EXPECT_EQ(pipe.volume().countObserved(), observed);
+  // A prior that jumps 2 m in one frame is not integrated either.
+  const auto depth = renderDepth(scene, cam, truePose(6));
+  FusionFrame jump = test::makeFrame(cam, depth);
+  Eigen::Isometry3d jumped = truePose(6);
+  jumped.translation().x() += 2.0;
+  jump.T_world_camera_prior = jumped;
+  const FrameResult rj = pipe.process(jump);
+  EXPECT_FALSE(rj.integrated);
+  EXPECT_EQ(pipe.volume().countObserved(), observed);
+  // The heightmap is delivered in the humanoid frame (a prior was seen).
+  EXPECT_EQ(pipe.heightmap().frame, "humanoid");
+}
+
+}  // namespace
+}  // namespace footfall::fusion
