@@ -15,6 +15,8 @@ packages+=(libeigen3-dev libopencv-dev libyaml-cpp-dev nlohmann-json3-dev libcli
 
 # report: cairo (figures), chromium (report.html test), node + npm (viewer bundle; Debian's unless already on PATH)
 packages+=(libcairo2-dev chromium); command -v node >/dev/null || packages+=(nodejs); command -v npm >/dev/null || packages+=(npm)
+# sim
+packages+=(libembree-dev)
 
 peer_packages=(libopen3d-dev libpcl-dev libopencv-contrib-dev)
 
