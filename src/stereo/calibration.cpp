@@ -499,6 +499,12 @@ std::string datasetRigYaml(const StereoCalibration& calib) {
   calib.validate();
   requireZeroSkew(calib.left, "the rig block");
   requireZeroSkew(calib.right, "the rig block");
+  if (calib.isRectified()) {
+    // The flat form of docs/formats.md (footfall stereo sequence), read by io::StereoSequence.
+    const StereoRig rig = calib.rectifiedRig();
+    return fmt::format("rig:\n  width: {}\n  height: {}\n  fx: {}\n  fy: {}\n  cx: {}\n  cy: {}\n  baseline_m: {}\n", rig.left.width,
+                       rig.left.height, rig.left.fx, rig.left.fy, rig.left.cx, rig.left.cy, rig.baseline_m);
+  }
   auto cam = [](const CameraCalibration& c) {
     return fmt::format("{{resolution: [{}, {}], intrinsics: {}, distortion: {}}}", c.width, c.height, list(intrinsicsOf(c)),
                        list(c.distortion));
@@ -513,6 +519,17 @@ std::string datasetRigYaml(const StereoCalibration& calib) {
 StereoCalibration readDatasetRig(const fs::path& file) {
   const YAML::Node root = loadYaml(file, "dataset file");
   const YAML::Node rig = need(root, "rig", file);
+  auto number = [&](const YAML::Node& n, const char* key) {
+    const YAML::Node v = need(n, key, file, "rig");
+    double x = 0;
+    try {
+      x = v.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(ErrorCategory::Input, "{}:{}: rig.{} must be a number", file.string(), v.Mark().line + 1, key);
+    }
+    if (!std::isfinite(x)) fail(ErrorCategory::Input, "{}: rig.{} must be finite", file.string(), key);
+    return x;
+  };
   auto cam = [&](const YAML::Node& n, const std::string& name) {
     CameraCalibration c;
     const auto res = numbers(need(n, "resolution", file, "rig." + name), file, "rig." + name + ".resolution", 2);
@@ -524,23 +541,18 @@ StereoCalibration readDatasetRig(const fs::path& file) {
     return c;
   };
   StereoCalibration c;
-  c.left = cam(need(rig, "left", file, "rig"), "left");
-  if (rig["baseline_m"]) {
-    if (rig["right"] || rig["T_right_left"])
-      fail(ErrorCategory::Input, "{}: rig gives both 'baseline_m' and 'right'/'T_right_left'; use one form", file.string());
-    double B = 0;
-    try {
-      B = rig["baseline_m"].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(ErrorCategory::Input, "{}: rig.baseline_m must be a number", file.string());
-    }
-    if (!(B > 0) || !std::isfinite(B)) fail(ErrorCategory::Input, "{}: rig.baseline_m must be positive, got {}", file.string(), B);
-    if (c.left.hasDistortion())
-      fail(ErrorCategory::Input, "{}: a rig given by baseline_m must be rectified (no distortion)", file.string());
+  if (rig.IsMap() && rig["fx"]) {
+    // Flat rectified form (docs/formats.md): width, height, fx, fy, cx, cy, baseline_m.
+    c.left.width = static_cast<int>(number(rig, "width"));
+    c.left.height = static_cast<int>(number(rig, "height"));
+    c.left.K = kFromIntrinsics({number(rig, "fx"), number(rig, "fy"), number(rig, "cx"), number(rig, "cy")});
+    const double B = number(rig, "baseline_m");
+    if (!(B > 0)) fail(ErrorCategory::Input, "{}: rig.baseline_m must be positive, got {}", file.string(), B);
     c.right = c.left;
     c.T_right_left = Eigen::Isometry3d::Identity();
     c.T_right_left.translation() = Eigen::Vector3d(-B, 0, 0);
   } else {
+    c.left = cam(need(rig, "left", file, "rig"), "left");
     c.right = cam(need(rig, "right", file, "rig"), "right");
     c.T_right_left = isometryFrom16(numbers(need(rig, "T_right_left", file, "rig"), file, "rig.T_right_left", 16), file, "rig.T_right_left");
   }

@@ -125,16 +125,17 @@ TEST(Calibration, DatasetRigRoundTripAndShortForm) {
   expectSame(c, readCalibration((dir / "dataset.yaml").string()), 1e-12);
 
   // A rectified rig in the short form, inside a dataset.yaml that has other keys too.
-  std::ofstream(dir / "sim.yaml") << "name: course\nframes: 10\nrig:\n  left: {resolution: [512, 512], intrinsics: [305.1, 305.1, 255.5, 255.5]}\n"
-                                     "  baseline_m: 0.07\n";
+  std::ofstream(dir / "sim.yaml") << "footfall_stereo_sequence: 1\nframes: 10\nrig:\n  width: 512\n  height: 512\n  fx: 305.1\n"
+                                     "  fy: 305.1\n  cx: 255.5\n  cy: 255.5\n  baseline_m: 0.07\nleft: left/%06d.png\n";
   const auto r = readCalibration((dir / "sim.yaml").string());
   ASSERT_TRUE(r.isRectified());
   const StereoRig rig = r.rectifiedRig();
   EXPECT_DOUBLE_EQ(rig.baseline_m, 0.07);
   EXPECT_DOUBLE_EQ(rig.left.fx, 305.1);
-  // ... and round trip of that rectified rig through the full form.
+  // ... and its round trip, written in the same flat form.
   writeDatasetRig(dir / "rect.yaml", r);
-  EXPECT_TRUE(readDatasetRig(dir / "rect.yaml").isRectified());
+  EXPECT_NE(slurp(dir / "rect.yaml").find("baseline_m: 0.07"), std::string::npos);
+  expectSame(r, readDatasetRig(dir / "rect.yaml"), 1e-12);
 }
 
 TEST(Calibration, EurocSensorYaml) {
@@ -168,7 +169,7 @@ TEST(Calibration, ErrorsNameTheProblem) {
   EXPECT_NE(message([&] { readCalibration((dir / "ros.yaml").string()); }).find("left.yaml,right.yaml"), std::string::npos);
   std::ofstream(dir / "kal.yaml") << "cam0: {camera_model: pinhole, intrinsics: [1, 1, 0], resolution: [10, 10]}\ncam1: {}\n";
   EXPECT_NE(message([&] { readCalibration((dir / "kal.yaml").string()); }).find("cam0.intrinsics"), std::string::npos);
-  std::ofstream(dir / "rig.yaml") << "rig:\n  left: {resolution: [64, 48], intrinsics: [50, 50, 32, 24]}\n  baseline_m: -0.1\n";
+  std::ofstream(dir / "rig.yaml") << "rig: {width: 64, height: 48, fx: 50, fy: 50, cx: 32, cy: 24, baseline_m: -0.1}\n";
   EXPECT_NE(message([&] { readCalibration((dir / "rig.yaml").string()); }).find("baseline_m"), std::string::npos);
 }
 

@@ -75,12 +75,14 @@ StereoCalibration readKalibrCamchain(const std::filesystem::path& file);
 void writeKalibrCamchain(const std::filesystem::path& file, const StereoCalibration& calib);
 StereoCalibration readEurocCalibration(const std::filesystem::path& cam0_sensor_yaml, const std::filesystem::path& cam1_sensor_yaml);
 
-/// The dataset.yaml rig block:
+/// The dataset.yaml rig block. A rectified rig uses the flat form of docs/formats.md (the
+/// footfall stereo sequence):
+///   rig: {width: W, height: H, fx: .., fy: .., cx: .., cy: .., baseline_m: B}
+/// An unrectified one (read by the stereo module only) gives both cameras and the extrinsics:
 ///   rig:
 ///     left:  {resolution: [w, h], intrinsics: [fx, fy, cx, cy], distortion: [k1, k2, p1, p2, k3]}
 ///     right: {resolution: [w, h], intrinsics: [...], distortion: [...]}
 ///     T_right_left: [16 numbers, row-major 4x4]
-/// A rectified rig may instead give only `left` and `baseline_m`.
 std::string datasetRigYaml(const StereoCalibration& calib);
 /// Reads the `rig` key of a dataset.yaml (other keys are ignored: they belong to the dataset).
 StereoCalibration readDatasetRig(const std::filesystem::path& file);
