@@ -326,9 +326,10 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       if (poly.empty() || poly.area() < config.min_region_area_m2) continue;
       double obs = 0.0;
       int n_obs = 0;
+      const Halfspaces2 poly_h = poly.halfspaces();
       if (map.observations.size() != 0)
         for (const auto& p : seg.cells)
-          if (poly.contains(map.geometry.cellCenter(p.x(), p.y()), 1e-12)) {
+          if (poly_h.contains(map.geometry.cellCenter(p.x(), p.y()), 1e-12)) {
             obs += map.observations(p.x(), p.y());
             ++n_obs;
           }
