@@ -208,12 +208,36 @@ cv::Mat StereoRenderer::renderDepth(const RayScene& scene, const Eigen::Isometry
   parallelFor(cam.height, config_.threads, [&](int row) {
     auto* d = depth.ptr<float>(row);
     std::uint8_t* m = self_mask ? self_mask->ptr<std::uint8_t>(row) : nullptr;
-    for (int col = 0; col < cam.width; ++col) {
-      // Direction (x/z, y/z, 1): the ray parameter is the depth along the optical axis.
-      const Eigen::Vector3d d_cam((col - cam.cx) / cam.fx, (row - cam.cy) / cam.fy, 1.0);
-      const auto hit = scene.intersect(o, R * d_cam);
-      d[col] = hit ? static_cast<float>(hit->t) : std::numeric_limits<float>::quiet_NaN();
-      if (m && hit && hit->face->kind == SurfaceKind::Robot) m[col] = 255;
+    RayPacket8 p;
+    for (int col0 = 0; col0 < cam.width; col0 += 8) {
+      p.count = std::min(8, cam.width - col0);
+      for (int i = 0; i < p.count; ++i) {
+        // Direction (x/z, y/z, 1): the ray parameter is the depth along the optical axis.
+        const Eigen::Vector3d dir = R * Eigen::Vector3d((col0 + i - cam.cx) / cam.fx, (row - cam.cy) / cam.fy, 1.0);
+        p.ox[i] = static_cast<float>(o.x()), p.oy[i] = static_cast<float>(o.y()), p.oz[i] = static_cast<float>(o.z());
+        p.dx[i] = static_cast<float>(dir.x()), p.dy[i] = static_cast<float>(dir.y()), p.dz[i] = static_cast<float>(dir.z());
+        p.t_near[i] = 0.0f;
+        p.t_far[i] = 1e30f;
+      }
+      scene.intersect8(p);
+      for (int i = 0; i < p.count; ++i) {
+        const int col = col0 + i;
+        const Face* f = p.face[i];
+        if (!f) {
+          d[col] = std::numeric_limits<float>::quiet_NaN();
+          continue;
+        }
+        // Exact depth on the face plane (float ray parameters lose ~1e-7 relative).
+        const Eigen::Vector3d dir = R * Eigen::Vector3d((col - cam.cx) / cam.fx, (row - cam.cy) / cam.fy, 1.0);
+        const double denom = f->plane.normal.dot(dir);
+        double t = p.t_far[i];
+        if (std::abs(denom) > 1e-12) {
+          const double exact = (f->plane.offset - f->plane.normal.dot(o)) / denom;
+          if (std::abs(exact - t) < 1e-3 * std::max(1.0, t)) t = exact;
+        }
+        d[col] = static_cast<float>(t);
+        if (m && f->kind == SurfaceKind::Robot) m[col] = 255;
+      }
     }
   });
   return depth;
