@@ -286,8 +286,8 @@ TEST(DepthModel, EmpiricalErrorPerRangeFollowsTheModelOnRenderedPlanes) {
   const auto bins = depthErrorByRange(depth_all, truth_all, rig, cfg.disparity_sigma_px, edges, 5.0, &outliers);
   // The model's form: the disparity noise implied by each bin, rms / (z^2 / (f B)), must be the
   // same at every range (within a factor 1.5), i.e. the error grows with z^2. Its level on this
-  // clean renderer (~0.12 px) is below the default sigma_d = 0.25 px, which is sized for real
-  // cameras; the simulator's renders calibrate it there.
+  // clean, noise-light renderer (~0.1 px) is below the default sigma_d, which is calibrated on
+  // the simulator's renders (test_sim_depth_model.cpp).
   double mean_implied = 0;
   for (const auto& b : bins) {
     ASSERT_GT(b.count, 10000) << b.z_min_m;

@@ -28,7 +28,9 @@ struct StereoConfig {
   /// removed components below thousands of pixels at 1 MP).
   double speckle_area_fraction = 0.002;
   double speckle_max_diff_px = 1.0;      ///< neighbours closer than this in disparity connect
-  double disparity_sigma_px = 0.25;      ///< matching noise used in sigma_z = z^2 sigma_d / (f B)
+  /// Matching noise in sigma_z = z^2 sigma_d / (f B). 0.17 px: measured for the default matcher
+  /// on the simulator's rendered pairs (tests/stereo/test_sim_depth_model.cpp, 1-3.5 m).
+  double disparity_sigma_px = 0.17;
   double min_depth_m = 0.3;
   double max_depth_m = 5.0;
 
