@@ -14,41 +14,45 @@ cv::Mat labelDisparityComponents(const cv::Mat& disparity, double max_diff_px, s
   const int rows = disparity.rows, cols = disparity.cols;
   cv::Mat labels(rows, cols, CV_32S, cv::Scalar(0));
   std::vector<std::int64_t> size{0};
-  std::vector<int> stack;
+  // Pixels are pushed with their row and column so the fill needs no integer division.
+  struct Pixel {
+    int r, c;
+  };
+  std::vector<Pixel> stack;
   stack.reserve(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols) / 8 + 16);
   const float max_diff = static_cast<float>(max_diff_px);
-  const float* d = disparity.ptr<float>(0);
+  const cv::Mat dense = disparity.isContinuous() ? disparity : disparity.clone();
+  const float* d = dense.ptr<float>(0);
   int* lab = labels.ptr<int>(0);
-  const bool continuous = disparity.isContinuous();
-  cv::Mat dense = continuous ? disparity : disparity.clone();
-  d = dense.ptr<float>(0);
   int next = 0;
-  for (int start = 0; start < rows * cols; ++start) {
-    if (lab[start] != 0 || std::isnan(d[start])) continue;
-    const int label = ++next;
-    std::int64_t count = 0;
-    lab[start] = label;
-    stack.push_back(start);
-    // Depth-first flood fill; every pixel is pushed once, so the stack stays bounded by the image.
-    while (!stack.empty()) {
-      const int p = stack.back();
-      stack.pop_back();
-      ++count;
-      const int r = p / cols, c = p - r * cols;
-      const float dp = d[p];
-      auto visit = [&](int q) {
-        if (lab[q] == 0 && !std::isnan(d[q]) && std::abs(d[q] - dp) <= max_diff) {
-          lab[q] = label;
-          stack.push_back(q);
-        }
-      };
-      if (c > 0) visit(p - 1);
-      if (c + 1 < cols) visit(p + 1);
-      if (r > 0) visit(p - cols);
-      if (r + 1 < rows) visit(p + cols);
+  for (int r0 = 0; r0 < rows; ++r0)
+    for (int c0 = 0; c0 < cols; ++c0) {
+      const int start = r0 * cols + c0;
+      if (lab[start] != 0 || std::isnan(d[start])) continue;
+      const int label = ++next;
+      std::int64_t count = 0;
+      lab[start] = label;
+      stack.push_back({r0, c0});
+      // Depth-first flood fill; every pixel is pushed once, so the stack stays bounded by the image.
+      while (!stack.empty()) {
+        const Pixel px = stack.back();
+        stack.pop_back();
+        ++count;
+        const int p = px.r * cols + px.c;
+        const float dp = d[p];
+        auto visit = [&](int q, int qr, int qc) {
+          if (lab[q] == 0 && std::abs(d[q] - dp) <= max_diff) {  // false for NaN
+            lab[q] = label;
+            stack.push_back({qr, qc});
+          }
+        };
+        if (px.c > 0) visit(p - 1, px.r, px.c - 1);
+        if (px.c + 1 < cols) visit(p + 1, px.r, px.c + 1);
+        if (px.r > 0) visit(p - cols, px.r - 1, px.c);
+        if (px.r + 1 < rows) visit(p + cols, px.r + 1, px.c);
+      }
+      size.push_back(count);
     }
-    size.push_back(count);
-  }
   if (sizes) *sizes = std::move(size);
   return labels;
 }
