@@ -168,6 +168,8 @@ SearchOutcome solveBonmin(const Formulation& f, const PlanningConfig& cfg, std::
     opts->SetIntegerValue("bonmin.oa_log_level", 0);
     opts->SetIntegerValue("bonmin.fp_log_level", 0);
     opts->SetStringValue("bonmin.algorithm", "B-Hyb");
+    // Pseudo-cost branching trips an assertion in CBC 2.10 on these models; most-fractional does not.
+    opts->SetStringValue("bonmin.variable_selection", "most-fractional");
     // The model's constraints are linear and its Hessian constant: tell Ipopt.
     opts->SetStringValue("hessian_constant", "yes");
     opts->SetStringValue("jac_c_constant", "yes");

@@ -58,8 +58,8 @@ PlanValidation validatePlan(const FootstepProblem& problem, const std::vector<Fo
       reason(fmt::format("step {}: step width {:.3f} m outside [{:.3f}, {:.3f}]", k, lat, lim.width_min_m, lim.width_max_m));
     const double dyaw = angleDifference(s.yaw_rad, stance.yaw_rad);
     const double outward = s.side == Side::Left ? dyaw : -dyaw;
-    if (outward > lim.yaw_outward_max_rad + 1e-9) reason(fmt::format("step {}: turns {:.3f} rad outward (max {:.3f})", k, outward, lim.yaw_outward_max_rad));
-    if (-outward > lim.yaw_inward_max_rad + 1e-9) reason(fmt::format("step {}: turns {:.3f} rad inward (max {:.3f})", k, -outward, lim.yaw_inward_max_rad));
+    if (outward > lim.yaw_outward_max_rad + tol) reason(fmt::format("step {}: turns {:.3f} rad outward (max {:.3f})", k, outward, lim.yaw_outward_max_rad));
+    if (-outward > lim.yaw_inward_max_rad + tol) reason(fmt::format("step {}: turns {:.3f} rad inward (max {:.3f})", k, -outward, lim.yaw_inward_max_rad));
     if (d.z() > lim.step_up_max_m + tol) reason(fmt::format("step {}: steps up {:.3f} m (max {:.3f})", k, d.z(), lim.step_up_max_m));
     if (-d.z() > lim.step_down_max_m + tol) reason(fmt::format("step {}: steps down {:.3f} m (max {:.3f})", k, -d.z(), lim.step_down_max_m));
     // Swing path: the straight line from where the foot lifts to where it lands must stay below

@@ -83,6 +83,6 @@ struct PlanValidation {
 /// alternating, and, with a heightmap, the swing path clear of the terrain.
 PlanValidation validatePlan(const FootstepProblem& problem, const std::vector<Footstep>& steps,
                             const RobotConfig& robot, const Heightmap* heightmap = nullptr,
-                            double tolerance_m = 1e-5);
+                            double tolerance = 1e-5);  // metres for positions, radians for yaw
 
 }  // namespace footfall::planning
