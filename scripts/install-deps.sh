@@ -11,6 +11,8 @@ set -euo pipefail
 packages=(g++ cmake ninja-build ccache pkg-config make libgtest-dev libgmock-dev libbenchmark-dev)
 # core
 packages+=(libeigen3-dev libopencv-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev)
+# planning (oracle backends: Bonmin with Ipopt, CBC)
+packages+=(coinor-libbonmin-dev coinor-libcbc-dev)
 # Packages needed by later modules are appended here, one line per module, with a comment.
 
 # report: cairo (figures), chromium (report.html test), node + npm (viewer bundle; Debian's unless already on PATH)
