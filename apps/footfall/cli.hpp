@@ -26,11 +26,12 @@ CLI::App& commandGroup(CLI::App& app, const std::string& name, const std::string
 
 // One register function per command file (command_<name>.cpp), called in order by main().
 void registerConfigCommands(CLI::App& app, Context& context);
-void registerPlanCommands(CLI::App& app, Context& context);
 void registerSimCommands(CLI::App& app, Context& context);
 void registerStereoCommands(CLI::App& app, Context& context);
 void registerReportCommands(CLI::App& app, Context& context);
 void registerWalkCommands(CLI::App& app, Context& context);
 void registerSegmentCommands(CLI::App& app, Context& context);
+void registerPlanCommands(CLI::App& app, Context& context);
+void registerFuseCommands(CLI::App& app, Context& context);
 
 }  // namespace footfall::cli

@@ -22,12 +22,13 @@ int main(int argc, char** argv) {
 
   cli::Context context;
   cli::registerConfigCommands(app, context);
-  cli::registerPlanCommands(app, context);
   cli::registerSimCommands(app, context);
   cli::registerStereoCommands(app, context);
   cli::registerReportCommands(app, context);
   cli::registerWalkCommands(app, context);
   cli::registerSegmentCommands(app, context);
+  cli::registerPlanCommands(app, context);
+  cli::registerFuseCommands(app, context);
 
   try {
     app.parse(argc, argv);
