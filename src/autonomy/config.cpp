@@ -15,6 +15,7 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("max_sim_time_s", max_sim_time_s, "simulated time limit of a walk");
   v.field("max_steps", max_steps, "executed step limit of a walk");
   v.field("max_consecutive_failed_plans", max_consecutive_failed_plans, "failed replans while standing before giving up");
+  v.field("max_wait_for_map_s", max_wait_for_map_s, "standing time without any region before giving up");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
 }
 
@@ -26,6 +27,7 @@ void AutonomyConfig::validate() const {
   if (!(goal_tolerance_m > 0)) fail(ErrorCategory::Config, "autonomy.goal_tolerance_m must be positive");
   if (!(max_sim_time_s > 0)) fail(ErrorCategory::Config, "autonomy.max_sim_time_s must be positive");
   if (max_steps < 1) fail(ErrorCategory::Config, "autonomy.max_steps must be >= 1");
+  if (!(max_wait_for_map_s > 0)) fail(ErrorCategory::Config, "autonomy.max_wait_for_map_s must be positive");
   if (max_consecutive_failed_plans < 1) fail(ErrorCategory::Config, "autonomy.max_consecutive_failed_plans must be >= 1");
 }
 

@@ -125,6 +125,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   {
     ScopedTimer t(profiler, "segment");
     ev.regions = std::make_shared<const RegionSet>(stages.segment(*map));
+    ev.stage_ms["segment"] = t.stop();
   }
   const auto& cfg = options.autonomy;
   // An empty set is a perception gap, not the end of the course: only terrain that exists but
@@ -158,6 +159,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   {
     ScopedTimer t(profiler, "plan");
     ev.outcome = stages.plan(request);
+    ev.stage_ms["plan"] = t.stop();
   }
   if (!ev.outcome.ok) {
     ev.validation.reason = "planner: " + ev.outcome.status;
@@ -168,6 +170,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   } else {
     ScopedTimer t(profiler, "validate");
     ev.validation = stages.validate(request, ev.outcome.plan);
+    ev.stage_ms["validate"] = t.stop();
   }
   ev.latency_ms = msSince(start);
   profiler.record("replan", ev.latency_ms);
@@ -206,6 +209,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
   bool end_of_course = false;
   int failures_standing = 0;
   bool stopped = false;  // standing after having walked, waiting for a plan
+  double waiting_since_s = -1.0;  // standing with no map or no region since then (< 0: not waiting)
   std::vector<std::future<ReplanEvent>> late_plans;  // finished (and discarded) before returning
   Side next_swing = options.first_swing;
   double t = 0.0;
@@ -257,9 +261,25 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         ev.executed_steps = static_cast<int>(result.steps.size());
         ev.while_standing = true;
         accept(ev);
-        // Waiting for the first observation is not a planning failure (the time limit bounds it).
-        if (ev.accepted || ev.end_of_course) failures_standing = 0;
-        else if (ev.regions) ++failures_standing;
+        // Waiting for the map to fill (no snapshot, or no region yet: fusion gates cells until
+        // they have been seen in enough frames) is not a planning failure; it is bounded by
+        // max_wait_for_map_s.
+        const bool waiting_for_map = !ev.regions || ev.regions->regions.empty();
+        if (ev.accepted || ev.end_of_course) {
+          failures_standing = 0;
+        } else if (!waiting_for_map) {
+          ++failures_standing;
+        }
+        if (waiting_for_map) {
+          if (waiting_since_s < 0) waiting_since_s = t;
+          if (t - waiting_since_s > cfg.max_wait_for_map_s) {
+            result.halt_reason = fmt::format("no steppable terrain seen after waiting {:.1f} s", t - waiting_since_s);
+            result.replans.push_back(std::move(ev));
+            break;
+          }
+        } else {
+          waiting_since_s = -1.0;
+        }
         result.replans.push_back(std::move(ev));
         if (queue.empty() && !end_of_course) t += support_s;  // wait, let perception see more
         continue;

@@ -85,6 +85,7 @@ void GroundTruthPerception::advanceTo(double t_s) {
     std::lock_guard lock(mutex_);
     seen_ += hits;
     T_estimate_world_ = cam.T_estimate_camera * cam.T_world_camera.inverse();
+    last_camera_world_ = cam.T_world_camera;
     next_frame_ = k + 1;
   }
   std::lock_guard lock(mutex_);
@@ -110,7 +111,17 @@ std::shared_ptr<const Heightmap> GroundTruthPerception::snapshot() {
       }
     }
   seen.frame = "humanoid";
-  return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, seen.geometry));
+  // The same footprint as the fusion window (config.fusion), so that segmentation works on maps
+  // of the same size whatever the perception.
+  const Eigen::Vector3d camera = T_estimate_world_ * last_camera_world_.translation();
+  const Eigen::Vector3d axis = (T_estimate_world_.linear() * last_camera_world_.linear()).col(2);
+  Eigen::Vector2d ahead(axis.x(), axis.y());
+  ahead = ahead.norm() > 1e-6 ? ahead.normalized() : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d centre = camera.head<2>() + config_.fusion.window_ahead_m * ahead;
+  const double hx = 0.5 * config_.fusion.volume_size_m[0], hy = 0.5 * config_.fusion.volume_size_m[1];
+  const GridGeometry window = GridGeometry::covering(centre.x() - hx, centre.x() + hx, centre.y() - hy, centre.y() + hy,
+                                                     truth_.geometry.resolution_m);
+  return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, window));
 }
 
 // ---------------------------------------------------------------------------------------------

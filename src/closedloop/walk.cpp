@@ -179,6 +179,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
     r.solver.nodes = ev.outcome.solver_stats.value("nodes", 0);
     r.solver.gap = ev.outcome.solver_stats.value("gap", 0.0);
     r.latency_ms = ev.latency_ms;
+    r.stage_ms = ev.stage_ms;
     r.accepted = ev.accepted;
     r.late = ev.late;
     r.T_world_camera = robot.cameraAt(ev.time_s).T_estimate_camera;
@@ -195,7 +196,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   const Heightmap truth_world = sim::groundTruthHeightmap(world.staticScene(), course_grid, cfg.sim.threads);
   rec.ground_truth = transformHeightmap(truth_world, T_HW_world, rec.heightmap.geometry);
   if (w.final_regions) rec.regions = *w.final_regions;
-  const eval::GridMask mask = eval::regionMask(rec.heightmap.geometry, rec.regions);
+  const eval::GridMask mask = eval::mapErrorMask(rec.heightmap.geometry, rec.regions);
   m.map_error_m = toSummary(eval::heightErrorStats(rec.heightmap, *rec.ground_truth, &mask));
 
   for (const auto& p : robot.trajectory()) rec.trajectory.push_back(sample(p.time_s, p.T_world_pelvis));

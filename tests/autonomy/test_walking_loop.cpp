@@ -325,3 +325,15 @@ TEST(WalkingLoop, InvalidOptionsAreConfigErrors) {
   LoopStages incomplete;
   EXPECT_THROW(runWalkingLoop(robot, perception, incomplete, fastOptions()), Error);
 }
+
+TEST(WalkingLoop, GivesUpWhenNoTerrainIsEverSeen) {
+  ExactRobot robot;
+  FakePerception perception(/*first_frame_s=*/1e9);  // never sees anything
+  WalkOptions o = fastOptions();
+  o.autonomy.max_wait_for_map_s = 2.0;
+  const WalkResult r = runWalkingLoop(robot, perception, stages(), o);
+  EXPECT_TRUE(r.steps.empty());
+  EXPECT_FALSE(r.reached_end);
+  EXPECT_NE(r.halt_reason.find("no steppable terrain"), std::string::npos) << r.halt_reason;
+  EXPECT_LT(r.sim_time_s, 3.0);
+}

@@ -14,6 +14,7 @@ struct AutonomyConfig {
   double max_sim_time_s = 600.0;             ///< give up after this much simulated time
   int max_steps = 200;                       ///< give up after this many executed steps
   int max_consecutive_failed_plans = 3;      ///< halt (stuck) after this many failed replans while standing
+  double max_wait_for_map_s = 5.0;           ///< halt if standing this long without any region in view
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
 
   void visitFields(ConfigVisitor& v);

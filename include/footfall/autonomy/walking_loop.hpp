@@ -11,6 +11,7 @@
 // that is not ready when the swing foot lands is dropped and counted as late.
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -37,6 +38,7 @@ struct ReplanEvent {
   bool late = false;            ///< ready after touchdown (realtime only)
   bool end_of_course = false;   ///< no region ahead of the predicted stance
   double latency_ms = 0.0;      ///< wall time from liftoff to validated plan
+  std::map<std::string, double> stage_ms;  ///< segment, plan, validate (wall ms)
 };
 
 struct WalkOptions {

@@ -44,6 +44,7 @@ class GroundTruthPerception : public autonomy::Perception {
   int next_frame_ = 0;
   double time_s_ = -1.0;
   Eigen::Isometry3d T_estimate_world_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d last_camera_world_ = Eigen::Isometry3d::Identity();
 };
 
 class StereoPerception : public autonomy::Perception {

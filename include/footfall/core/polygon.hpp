@@ -35,8 +35,10 @@ class ConvexPolygon2 {
                                   const Eigen::Vector2d& center = Eigen::Vector2d::Zero(),
                                   double yaw_rad = 0.0);
 
-  /// Counter-clockwise vertices without repetition.
-  const std::vector<Eigen::Vector2d>& vertices() const { return vertices_; }
+  /// Counter-clockwise vertices without repetition. On a temporary polygon the vertices are
+  /// returned by value, so `for (auto& v : a.intersection(b).vertices())` is safe.
+  const std::vector<Eigen::Vector2d>& vertices() const& { return vertices_; }
+  std::vector<Eigen::Vector2d> vertices() && { return std::move(vertices_); }
   bool empty() const { return vertices_.size() < 3; }
   /// One half-space per edge, unit outward normals, in edge order.
   Halfspaces2 halfspaces() const;

@@ -48,7 +48,9 @@ struct SimRobotModelConfig {
   double pelvis_height_m = 0.86;       ///< pelvis above the mean sole height
   double camera_height_m = 1.65;       ///< head camera above the mean sole height (Atlas ~1.65 m)
   double camera_forward_m = 0.12;      ///< head camera ahead of the pelvis
-  double camera_pitch_deg = 45.0;      ///< downward pitch so the terrain ahead and the feet are in view
+  /// Downward pitch: at 60 deg the 80 deg field of view reaches from just behind the toes (so the
+  /// ground of the first step is in view while standing) to about 4.5 m ahead.
+  double camera_pitch_deg = 60.0;
   double hip_width_m = 0.22;           ///< lateral distance between the hip joints
   double thigh_length_m = 0.42;
   double shin_length_m = 0.42;
