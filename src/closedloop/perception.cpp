@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include <opencv2/imgproc.hpp>
+
 #include "footfall/core/error.hpp"
 #include "footfall/core/pose.hpp"
 #include "footfall/stereo/depth.hpp"
@@ -153,6 +155,15 @@ void StereoPerception::processFrame(int k, double tk) {
     stereo::removeSpeckles(disparity, config_.stereo.speckleMinAreaPx(disparity.cols, disparity.rows),
                            config_.stereo.speckle_max_diff_px);
     depth = stereo::depthFromDisparity(disparity, rig, config_.stereo, pair.left, tk);
+    // The robot's own legs and feet are masked from the known body geometry before fusion
+    // (grown a little: SGM smears disparity across their silhouettes).
+    if (!pair.self_mask.empty() && cv::countNonZero(pair.self_mask) > 0) {
+      cv::Mat grown;
+      cv::dilate(pair.self_mask, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(9, 9)));
+      depth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
+      depth.sigma_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
+      depth.valid.setTo(0, grown);
+    }
   }
   valid_pixels_ += depth.validCount();
   total_pixels_ += static_cast<std::int64_t>(depth.width()) * depth.height();

@@ -32,9 +32,9 @@ TEST(Cli, BadFlagExitsTwoWithOneLine) {
 }
 
 TEST(Cli, ConfigPrintEmitsLoadableYamlWithOverrides) {
-  const auto r = runCli("config print --set fusion.voxel_size_m=0.005");
+  const auto r = runCli("config print --set fusion.voxel_size_m=0.02");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("voxel_size_m: 0.005"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("voxel_size_m: 0.02"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("robot:"), std::string::npos);
   // Feeding the printed config back reproduces it exactly.
   const auto dir = footfall::test::tempDir("cli-config");

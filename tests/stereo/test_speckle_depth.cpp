@@ -202,16 +202,25 @@ TEST(Depth, PipelineOnRectifiedRig) {
   const auto r = pipeline.process(p.left, p.right, 3.0);
   EXPECT_EQ(r.depth.width(), 320);
   EXPECT_GT(r.depth.validCount(), 320 * 240 * 65 / 100);
-  // Where valid, depth matches the true disparity's depth within a few model sigmas.
-  int checked = 0;
+  // Where valid, depth matches the true disparity's depth within a few model sigmas: nearly all
+  // pixels within 4 sigma (a few matching outliers are what the model does not cover), and the
+  // typical error well inside one sigma.
+  int checked = 0, within = 0;
+  std::vector<double> normalized;
   for (int y = 0; y < 240; y += 7)
     for (int x = 80; x < 320; x += 7) {
       if (!r.depth.valid.at<std::uint8_t>(y, x)) continue;
       const double z_true = rig.depthFromDisparity(p.disparity.at<float>(y, x));
-      EXPECT_NEAR(r.depth.depth_m.at<float>(y, x), z_true, 4.0 * rig.depthSigma(z_true, cfg.disparity_sigma_px) + 1e-3);
+      const double sigma = rig.depthSigma(z_true, cfg.disparity_sigma_px);
+      const double err = std::abs(r.depth.depth_m.at<float>(y, x) - z_true);
+      within += err <= 4.0 * sigma + 1e-3 ? 1 : 0;
+      normalized.push_back(err / sigma);
       ++checked;
     }
   EXPECT_GT(checked, 500);
+  EXPECT_GE(within, checked * 97 / 100);
+  std::nth_element(normalized.begin(), normalized.begin() + normalized.size() / 2, normalized.end());
+  EXPECT_LT(normalized[normalized.size() / 2], 1.0);
   cfg.num_disparities_px = 320;
   EXPECT_THROW(StereoPipeline(cfg, StereoCalibration::fromRig(rig)), Error);  // impossible range
 }
