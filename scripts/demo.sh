@@ -1,13 +1,21 @@
 #!/usr/bin/env bash
-# Runs the longest end-to-end path footfall has on its built-in defaults and writes the outputs
-# to the given folder. Usage: scripts/demo.sh FOOTFALL_BINARY OUT_DIR
+# What `make demo` runs: the main job (`footfall walk` on its built-in defaults: the uneven-gaps
+# course with stereo perception), then a walk over the stairs course with ground-truth
+# perception, which shows the whole loop end to end. Usage: scripts/demo.sh FOOTFALL_BINARY OUT_DIR
 set -euo pipefail
 footfall=${1:?footfall binary}
 out=${2:?output folder}
 mkdir -p "$out"
 
 "$footfall" config print > "$out/config.yaml"
+echo "== footfall walk (defaults: uneven-gaps, stereo perception)"
+"$footfall" walk --out "$out/walk"
+echo
+echo "== footfall walk --course stairs --perception gt"
+"$footfall" walk --course stairs --perception gt --out "$out/walk-stairs-gt"
 
 echo
 echo "footfall demo outputs:"
 echo "  effective configuration: $out/config.yaml"
+echo "  main job:                $out/walk/report.html  (metrics.json, figures/, plans.jsonl, ...)"
+echo "  stairs, ground truth:    $out/walk-stairs-gt/report.html"
