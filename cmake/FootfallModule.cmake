@@ -6,8 +6,10 @@ function(footfall_set_warnings target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(FOOTFALL_SANITIZE)
+    # Sanitizer instrumentation makes g++ 12 report false maybe-uninitialized warnings inside
+    # libstdc++ (std::regex, std::function); they stay warnings in this build only.
     target_compile_options(${target} PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
-                                            -fno-sanitize-recover=undefined)
+                                            -fno-sanitize-recover=undefined -Wno-error=maybe-uninitialized)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
 endfunction()
