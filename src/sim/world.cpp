@@ -1,6 +1,7 @@
 #include "footfall/sim/world.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -387,9 +388,37 @@ void parallelFor(int n, int threads, const std::function<void(int)>& f) {
   if (error) std::rethrow_exception(error);
 }
 
-std::optional<SurfacePoint> surfaceAt(const RayScene& scene, double x, double y) {
+namespace {
+
+// A vertical ray exactly on the shared edge of two abutting boxes can slip between their
+// (separate, single-precision) top triangles and report the floor below. Faces are treated as
+// closed sets instead: the highest hit of the ray and four rays 10 um around it wins, which
+// changes nothing away from edges and gives the top that the edge belongs to on them.
+std::optional<RayHit> topHitAt(const RayScene& scene, double x, double y) {
+  constexpr double kEdgeOffset_m = 1e-5;
+  static constexpr std::array<std::array<double, 2>, 5> kOffsets{{{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
   const double z0 = scene.topZ() + 1.0;
-  const auto hit = scene.intersect({x, y, z0}, -Eigen::Vector3d::UnitZ());
+  std::optional<RayHit> best;
+  for (const auto& o : kOffsets) {
+    auto hit = scene.intersect({x + o[0] * kEdgeOffset_m, y + o[1] * kEdgeOffset_m, z0}, -Eigen::Vector3d::UnitZ());
+    if (!hit) continue;
+    if (!best || hit->point.z() > best->point.z() + 1e-9) {
+      best = hit;
+    }
+  }
+  if (best) {
+    // Report the queried column itself, on the plane of the face that was hit.
+    best->point.x() = x;
+    best->point.y() = y;
+    if (const auto z = best->face->plane.heightAt(x, y)) best->point.z() = *z;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::optional<SurfacePoint> surfaceAt(const RayScene& scene, double x, double y) {
+  const auto hit = topHitAt(scene, x, y);
   if (!hit) return std::nullopt;
   SurfacePoint s;
   s.height_m = hit->point.z();
@@ -412,14 +441,13 @@ FootSupport footSupport(const RayScene& scene, const Eigen::Vector2d& center_xy,
   };
   std::vector<Sample> samples;
   samples.reserve(static_cast<std::size_t>(nx * ny));
-  const double z0 = scene.topZ() + 1.0;
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j) {
       // Samples at the centres of nx x ny equal cells, so each stands for the same area.
       const double u = (i + 0.5) / nx - 0.5, v = (j + 0.5) / ny - 0.5;
       Sample s;
       s.xy = center_xy + u * length_m * ax + v * width_m * ay;
-      if (const auto hit = scene.intersect({s.xy.x(), s.xy.y(), z0}, -Eigen::Vector3d::UnitZ())) {
+      if (const auto hit = topHitAt(scene, s.xy.x(), s.xy.y())) {
         s.z = hit->point.z();
         s.face = hit->face;
       }

@@ -58,6 +58,35 @@ TEST(World, HeightAndNormalOnFlatTiltedAndGap) {
   EXPECT_EQ(gap->face->kind, SurfaceKind::Floor);
 }
 
+TEST(World, SharedEdgeOfAbuttingBoxesBelongsToTheirTops) {
+  // Two blocks laid edge to edge at y = 1.2 (the drc-trials layout): a column exactly on the
+  // shared edge, and every sample along it, must see the tops, not the floor between them.
+  const std::string yaml = R"(
+footfall_course: 1
+name: abutting
+boxes:
+  - {center: [0.8, 1.1, 0.075]}
+  - {center: [0.8, 1.3, 0.075]}
+  - {center: [1.2, 1.1, 0.075]}
+  - {center: [1.2, 1.3, 0.075]}
+goal_x_m: 2.0
+)";
+  const World world(courseFromYaml(yaml, "abutting.yaml"));
+  const auto& scene = world.staticScene();
+  for (int i = 0; i <= 700; ++i) {
+    const double x = 0.65 + 0.001 * i;
+    const auto s = surfaceAt(scene, x, 1.2);
+    ASSERT_TRUE(s);
+    EXPECT_NEAR(s->height_m, 0.15, 1e-6) << "x = " << x;
+    EXPECT_EQ(s->face->kind, SurfaceKind::Box);
+  }
+  // A foot straddling the joint is fully supported.
+  const FootSupport straddle = footSupport(scene, {1.06, 1.2}, 0.0, 0.21, 0.11, 0.01, 0.01);
+  ASSERT_TRUE(straddle.valid);
+  EXPECT_DOUBLE_EQ(straddle.supported_fraction, 1.0);
+  EXPECT_NEAR(straddle.center_height_m, 0.15, 1e-6);
+}
+
 TEST(World, FootSupportFullHalfEdgeAndGap) {
   const World world(handMadeCourse());
   const auto& scene = world.staticScene();
