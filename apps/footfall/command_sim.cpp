@@ -1,4 +1,4 @@
-// footfall sim {render, heightmap, lidar, courses} and footfall bench render.
+// footfall sim {render, heightmap, lidar, preview, courses} and footfall bench render.
 
 #include <chrono>
 #include <iostream>
@@ -6,6 +6,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
 #include "footfall/core/angles.hpp"
@@ -18,6 +19,7 @@
 #include "footfall/io/stereo_sequence.hpp"
 #include "footfall/sim/lidar.hpp"
 #include "footfall/sim/reference_path.hpp"
+#include "footfall/sim/render.hpp"
 #include "footfall/sim/simulation.hpp"
 
 namespace footfall::cli {
@@ -194,6 +196,37 @@ void registerLidar(CLI::App& group, Context& context) {
   });
 }
 
+void registerPreview(CLI::App& group, Context& context) {
+  struct Args : CourseArgs {
+    int width_px = 640;
+    int height_px = 400;
+    bool force = false;
+  };
+  auto a = std::make_shared<Args>();
+  a->sources.robot = "atlas";
+  auto* cmd = group.add_subcommand("preview", "render an overview picture (PNG) of a course from above and behind its start");
+  addCourseOptions(*cmd, *a, true);
+  cmd->add_option("--width", a->width_px, "picture width in pixels")->default_str("640");
+  cmd->add_option("--height", a->height_px, "picture height in pixels")->default_str("400");
+  cmd->add_flag("--force", a->force, "replace an existing picture");
+  cmd->callback([&context, a] {
+    context.action = [a] {
+      const Config cfg = loadWithCourse(*a);
+      const fs::path out = a->out;
+      if (out.extension() != ".png") fail(ErrorCategory::Input, "--out must name a .png file, got '{}'", out.string());
+      if (fs::exists(out) && !a->force) fail(ErrorCategory::Input, "'{}' exists; pass --force to replace it", out.string());
+      const sim::World world(loadCourse(cfg));
+      const cv::Mat image = sim::renderOverview(world, cfg.sim, a->width_px, a->height_px);
+      if (out.has_parent_path()) prepareOutput(out.parent_path());
+      const fs::path staging = out.string() + ".partial.png";
+      if (!cv::imwrite(staging.string(), image)) fail(ErrorCategory::Io, "cannot write '{}'", staging.string());
+      fs::rename(staging, out);
+      std::cout << fmt::format("wrote a {} x {} overview of course '{}' to {}\n", image.cols, image.rows, world.course().name, out.string());
+      return 0;
+    };
+  });
+}
+
 void registerCourses(CLI::App& group, Context& context) {
   auto* cmd = group.add_subcommand("courses", "list the course presets");
   cmd->callback([&context] {
@@ -263,6 +296,7 @@ void registerSimCommands(CLI::App& app, Context& context) {
   registerRender(group, context);
   registerHeightmap(group, context);
   registerLidar(group, context);
+  registerPreview(group, context);
   registerCourses(group, context);
   registerBenchRender(app, context);
 }

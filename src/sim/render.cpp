@@ -255,4 +255,53 @@ StereoFrame StereoRenderer::render(const RayScene& scene, const Eigen::Isometry3
   return f;
 }
 
+Eigen::Isometry3d overviewCameraPose(const Course& course, double hfov_deg, double vfov_deg) {
+  const Eigen::Vector2d heading(std::cos(course.start_yaw_rad), std::sin(course.start_yaw_rad));
+  const Eigen::Vector2d lateral(-heading.y(), heading.x());
+  // Extent of the boxes along and across the heading, measured from the start.
+  double a_min = 0.0, a_max = 1.0, l_min = -0.5, l_max = 0.5, top = 0.0;
+  for (const Box& b : course.boxes) {
+    const double r = 0.5 * b.size.head<2>().norm();
+    const Eigen::Vector2d d = b.center.head<2>() - course.start_xy;
+    a_min = std::min(a_min, d.dot(heading) - r);
+    a_max = std::max(a_max, d.dot(heading) + r);
+    l_min = std::min(l_min, d.dot(lateral) - r);
+    l_max = std::max(l_max, d.dot(lateral) + r);
+    top = std::max(top, b.center.z() + 0.5 * b.size.z());
+  }
+  const double length = a_max - a_min, width = l_max - l_min;
+  // Aim a little short of the middle: the near end is closer and takes more of the view.
+  const Eigen::Vector2d mid = course.start_xy + heading * (a_min + 0.36 * length) + lateral * 0.5 * (l_min + l_max);
+  const Eigen::Vector3d target(mid.x(), mid.y(), 0.5 * top);
+  // Look down at 45 deg from far enough that the longer of the two extents fills the view.
+  const double elevation = degToRad(45.0);
+  const double half_view = std::min(degToRad(hfov_deg) * width / std::max(width, 1e-6), degToRad(vfov_deg)) * 0.5;
+  const double needed = std::max(0.5 * width / std::tan(degToRad(hfov_deg) * 0.5),
+                                 0.5 * length * std::sin(elevation) / std::tan(half_view)) + 0.5;
+  const Eigen::Vector2d back = -heading * std::cos(elevation) * needed - lateral * 0.15 * needed;
+  const Eigen::Vector3d position = target + Eigen::Vector3d(back.x(), back.y(), std::sin(elevation) * needed);
+  const Eigen::Vector3d forward = (target - position).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear().col(0) = right;
+  T.linear().col(1) = forward.cross(right);
+  T.linear().col(2) = forward;
+  T.translation() = position;
+  return T;
+}
+
+cv::Mat renderOverview(const World& world, SimConfig config, int width_px, int height_px) {
+  if (width_px < 16 || height_px < 16 || width_px > 8192 || height_px > 8192)
+    fail(ErrorCategory::Input, "overview size must be within 16..8192 px, got {} x {}", width_px, height_px);
+  config.camera.width_px = width_px;
+  config.camera.height_px = height_px;
+  config.camera.hfov_deg = 70.0;
+  config.camera.vfov_deg = radToDeg(2.0 * std::atan(std::tan(degToRad(35.0)) * height_px / width_px));
+  config.image.read_noise_e = 0.0;
+  config.image.full_well_e = 1e6;  // photon noise below one grey level
+  const StereoRenderer renderer(world, config);
+  const auto T_world_camera = overviewCameraPose(world.course(), config.camera.hfov_deg, config.camera.vfov_deg);
+  return renderer.renderImage(world.staticScene(), T_world_camera, 0, 0);
+}
+
 }  // namespace footfall::sim

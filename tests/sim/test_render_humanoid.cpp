@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/run_cli.hpp"
@@ -417,6 +418,44 @@ TEST(Simulation, WalkingFrameShowsLegsAndStereoSequenceRoundTrips) {
   // Refuses to write into a folder that is not a sequence.
   std::ofstream(dir / "other.txt") << "x";
   EXPECT_THROW(io::StereoSequenceWriter(dir, info), Error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Render, OverviewSeesTheWholeCourse) {
+  const World world(blocksCourse());
+  const double hfov = 70.0, vfov = 50.0;
+  const Eigen::Isometry3d T_world_camera = overviewCameraPose(world.course(), hfov, vfov);
+  const double tx = std::tan(degToRad(hfov) / 2), ty = std::tan(degToRad(vfov) / 2);
+  for (const Box& b : world.course().boxes)
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d corner = b.center + 0.5 * Eigen::Vector3d((k & 1 ? 1 : -1) * b.size.x(), (k & 2 ? 1 : -1) * b.size.y(),
+                                                                       (k & 4 ? 1 : -1) * b.size.z());
+      const Eigen::Vector3d p = T_world_camera.inverse() * corner;  // rotations ignored: the boxes are small
+      ASSERT_GT(p.z(), 0.5);
+      EXPECT_LT(std::abs(p.x() / p.z()), tx);
+      EXPECT_LT(std::abs(p.y() / p.z()), ty);
+    }
+  // The picture shows the blocks: brighter sunlit tops and darker sides make real contrast.
+  const cv::Mat image = renderOverview(world, smallConfig(), 160, 100);
+  ASSERT_EQ(image.cols, 160);
+  ASSERT_EQ(image.rows, 100);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(image, mean, stddev);
+  EXPECT_GT(stddev[0], 10.0);
+  EXPECT_THROW(renderOverview(world, smallConfig(), 4, 100), Error);
+}
+
+TEST(Cli, SimPreviewRefusesToOverwrite) {
+  const auto dir = test::tempDir("sim-preview");
+  const std::string out = (dir / "stairs.png").string();
+  auto r = test::runCli("sim preview --course stairs --width 64 --height 40 --out \"" + out + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(cv::imread(out, cv::IMREAD_UNCHANGED).cols, 64);
+  r = test::runCli("sim preview --course stairs --width 64 --height 40 --out \"" + out + "\"");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  r = test::runCli("sim preview --course stairs --out \"" + (dir / "x.jpg").string() + "\"");
+  EXPECT_EQ(r.exit_code, 2);
   std::filesystem::remove_all(dir);
 }
 

@@ -31,6 +31,14 @@ struct CameraMotion {
 /// and pitched down by `pitch_down_rad` (world x forward, y left, z up).
 Eigen::Isometry3d cameraPoseLooking(const Eigen::Vector3d& position, double yaw_rad, double pitch_down_rad);
 
+/// A camera (OpenCV frame) above and behind the course start, looking at the middle of the
+/// course's boxes, that keeps the whole course in a view of `hfov_deg` x `vfov_deg`.
+Eigen::Isometry3d overviewCameraPose(const Course& course, double hfov_deg, double vfov_deg);
+
+/// A noise-free overview picture of the course (textures, sun and shadows as the stereo camera
+/// sees them) from overviewCameraPose, `width_px` x `height_px` with a 70 deg horizontal view.
+cv::Mat renderOverview(const World& world, SimConfig config, int width_px, int height_px);
+
 class StereoRenderer {
  public:
   StereoRenderer(const World& world, const SimConfig& config);
