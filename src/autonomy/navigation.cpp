@@ -37,13 +37,12 @@ std::optional<double> farthestRegionExtent(const RegionSet& regions, double head
   return best;
 }
 
-std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Stance& stance, double heading_rad,
+std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Eigen::Vector2d& line_origin_xy, double heading_rad,
                                               double beyond_m) {
   const auto extent = farthestRegionExtent(regions, heading_rad);
   if (!extent) return std::nullopt;
   const Eigen::Vector2d d = direction(heading_rad);
-  const Eigen::Vector2d mid = stance.midpoint().head<2>();
-  const Eigen::Vector2d goal = mid + (*extent + beyond_m - d.dot(mid)) * d;
+  const Eigen::Vector2d goal = line_origin_xy + (*extent + beyond_m - d.dot(line_origin_xy)) * d;
   return Eigen::Vector3d(goal.x(), goal.y(), heading_rad);
 }
 

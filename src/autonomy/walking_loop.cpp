@@ -113,7 +113,8 @@ class PerceptionWorker {
 
 // One replanning: Algorithm 1's body after the stance prediction. Runs on the planning thread.
 ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> map, const Stance& predicted, Side first_swing,
-                   const FootstepPlan* previous, const WalkOptions& options, Profiler& profiler, Clock::time_point start) {
+                   const FootstepPlan* previous, const Eigen::Vector2d& course_line_origin, const WalkOptions& options,
+                   Profiler& profiler, Clock::time_point start) {
   ReplanEvent ev;
   ev.predicted_stance = predicted;
   ev.first_swing = first_swing;
@@ -135,7 +136,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
     ev.goal = options.user_goal;
     if ((predicted.midpoint().head<2>() - options.user_goal->head<2>()).norm() < cfg.goal_tolerance_m) ev.end_of_course = true;
   } else {
-    ev.goal = navigationGoal(*ev.regions, predicted, cfg.heading_rad, cfg.goal_beyond_farthest_region_m);
+    ev.goal = navigationGoal(*ev.regions, course_line_origin, cfg.heading_rad, cfg.goal_beyond_farthest_region_m);
   }
   if (ev.regions->regions.empty()) {
     ev.validation.reason = "no regions";
@@ -213,6 +214,8 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
   std::vector<std::future<ReplanEvent>> late_plans;  // finished (and discarded) before returning
   Side next_swing = options.first_swing;
   double t = 0.0;
+  // The course line: along the heading through where the walk started (in the map frame).
+  const Eigen::Vector2d course_line_origin = robot.stanceEstimate().midpoint().head<2>();
 
   auto accept = [&](ReplanEvent& ev) {
     if (ev.end_of_course) end_of_course = true;
@@ -256,7 +259,8 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         }
         waitForPerception(t);
         const Clock::time_point start = Clock::now();
-        ReplanEvent ev = replan(stages, takeSnapshot(), robot.stanceEstimate(), next_swing, nullptr, options, *result.profiler, start);
+        ReplanEvent ev = replan(stages, takeSnapshot(), robot.stanceEstimate(), next_swing, nullptr, course_line_origin, options,
+                                *result.profiler, start);
         ev.time_s = t;
         ev.executed_steps = static_cast<int>(result.steps.size());
         ev.while_standing = true;
@@ -295,7 +299,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       auto snapshot = takeSnapshot();
       const FootstepPlan previous = queued_plan;
       auto pending = std::async(std::launch::async, [&, snapshot, predicted, previous, side = opposite(step.side)] {
-        return replan(stages, snapshot, predicted, side, &previous, options, *result.profiler, liftoff_wall);
+        return replan(stages, snapshot, predicted, side, &previous, course_line_origin, options, *result.profiler, liftoff_wall);
       });
       const double t_land = robot.touchdownTime();
       worker.advanceTo(t_land);  // perception keeps running while planning

@@ -162,16 +162,17 @@ TEST(Navigation, GoalIsBeyondFarthestRegionAlongHeading) {
   Stance s;
   s.left = foot(Side::Left, 0, 0.3);
   s.right = foot(Side::Right, 0, 0.1);
-  const auto goal = navigationGoal(walkway(), s, 0.0, 1.0);
+  const Eigen::Vector2d line_origin(0.0, 0.2);
+  const auto goal = navigationGoal(walkway(), line_origin, 0.0, 1.0);
   ASSERT_TRUE(goal);
   EXPECT_NEAR(goal->x(), 4.0, 1e-12);
-  EXPECT_NEAR(goal->y(), 0.2, 1e-12);  // on the line through the stance midpoint
+  EXPECT_NEAR(goal->y(), 0.2, 1e-12);  // on the course line, wherever the feet are now
   EXPECT_NEAR(goal->z(), 0.0, 1e-12);
   // Heading along +y: the farthest extent is the walkway's y = 0.4 edge.
-  const auto side_goal = navigationGoal(walkway(), s, kPi / 2, 1.0);
+  const auto side_goal = navigationGoal(walkway(), Eigen::Vector2d(0.3, 0.0), kPi / 2, 1.0);
   EXPECT_NEAR(side_goal->y(), 1.4, 1e-12);
-  EXPECT_NEAR(side_goal->x(), 0.0, 1e-12);
-  EXPECT_FALSE(navigationGoal(RegionSet{}, s, 0.0, 1.0));
+  EXPECT_NEAR(side_goal->x(), 0.3, 1e-12);
+  EXPECT_FALSE(navigationGoal(RegionSet{}, line_origin, 0.0, 1.0));
   EXPECT_TRUE(regionsAhead(walkway(), s, 0.0, 0.1));
   s.left.position.x() = 2.95;
   EXPECT_FALSE(regionsAhead(walkway(), s, 0.0, 0.1));

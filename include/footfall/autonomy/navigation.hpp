@@ -15,8 +15,10 @@ namespace footfall::autonomy {
 std::optional<double> farthestRegionExtent(const RegionSet& regions, double heading_rad);
 
 /// Goal (x, y, yaw): `beyond_m` past the farthest region along the heading, laterally on the
-/// line through the stance midpoint; nullopt when there are no regions.
-std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Stance& stance, double heading_rad,
+/// line along the heading through `line_origin_xy` (the walk keeps the line through its start, so
+/// the lateral drift of the steps does not carry the goal towards the edge of the course);
+/// nullopt when there are no regions.
+std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Eigen::Vector2d& line_origin_xy, double heading_rad,
                                               double beyond_m);
 
 /// True if some region reaches more than `margin_m` past the leading foot along the heading,
