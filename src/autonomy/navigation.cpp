@@ -1,9 +1,12 @@
 #include "footfall/autonomy/navigation.hpp"
 
+#include "footfall/core/angles.hpp"
 #include "footfall/core/error.hpp"
+#include "footfall/core/polygon.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace footfall::autonomy {
 namespace {
@@ -22,6 +25,21 @@ std::vector<Eigen::Vector2d> regionOutline(const SafeRegion& r) {
   } catch (const Error&) {
     return {};
   }
+}
+
+// Distance from p to a convex outline (0 inside); infinite for an empty outline.
+double distanceToOutline(const std::vector<Eigen::Vector2d>& outline, const Eigen::Vector2d& p) {
+  if (outline.empty()) return std::numeric_limits<double>::infinity();
+  if (outline.size() >= 3 && ConvexPolygon2::fromVertices(outline).contains(p)) return 0.0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < outline.size(); ++i) {
+    const Eigen::Vector2d a = outline[i], b = outline[(i + 1) % outline.size()];
+    const Eigen::Vector2d ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double u = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + u * ab - p).norm());
+  }
+  return best;
 }
 
 }  // namespace
@@ -52,6 +70,21 @@ bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading
   const Eigen::Vector2d d = direction(heading_rad);
   const double lead = std::max(d.dot(stance.left.position.head<2>()), d.dot(stance.right.position.head<2>()));
   return *extent > lead + margin_m;
+}
+
+RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, double heading_rad, double reach_m,
+                             double yaw_window_rad) {
+  RegionSet out = regions;
+  out.regions.clear();
+  const Eigen::Vector2d mid = stance.midpoint().head<2>();
+  for (const SafeRegion& r : regions.regions) {
+    const bool under_a_foot = r.id == stance.left.region_id || r.id == stance.right.region_id;
+    const double half = 0.5 * (r.yaw_max_rad - r.yaw_min_rad);
+    const double off = std::abs(wrapAngle(0.5 * (r.yaw_min_rad + r.yaw_max_rad) - heading_rad));
+    const bool near = distanceToOutline(regionOutline(r), mid) <= reach_m;
+    if (under_a_foot || (near && off <= half + yaw_window_rad)) out.regions.push_back(r);
+  }
+  return out;
 }
 
 Stance predictStance(const Stance& current, const Footstep& target) {

@@ -152,7 +152,8 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   PlanRequest request;
   request.stance = predicted;
   request.first_swing = first_swing;
-  request.regions = ev.regions;
+  request.regions = std::make_shared<const RegionSet>(
+      regionsWithinReach(*ev.regions, predicted, cfg.heading_rad, cfg.plan_reach_m, cfg.plan_yaw_window_rad));
   request.map = map;
   request.goal = *ev.goal;
   request.max_steps = cfg.plan_steps;

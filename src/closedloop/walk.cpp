@@ -70,7 +70,8 @@ autonomy::LoopStages makeLoopStages(const Config& config) {
     out.status = planning::toString(r.status);
     if (!r.reason.empty()) out.status += ": " + r.reason;
     out.solver_stats = {{"solver", r.solver}, {"status", planning::toString(r.status)}, {"nodes", r.nodes},
-                        {"gap", r.gap},       {"solve_time_ms", r.solve_time_ms}};
+                        {"gap", r.gap},       {"solve_time_ms", r.solve_time_ms},
+                        {"regions", request.regions ? request.regions->regions.size() : 0}};
     return out;
   };
   stages.validate = [config](const autonomy::PlanRequest& request, const FootstepPlan& plan) {

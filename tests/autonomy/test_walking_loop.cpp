@@ -181,6 +181,35 @@ TEST(Navigation, GoalIsBeyondFarthestRegionAlongHeading) {
   EXPECT_DOUBLE_EQ(p.left.position.x(), 2.95);
 }
 
+TEST(Navigation, PlannerSeesOnlyRegionsWithinReachAndAlongTheHeading) {
+  RegionSet all;
+  all.regions.push_back(boxRegion(3, -0.3, 0.3, -0.3, 0.3, 0.0));  // under the feet
+  all.regions.push_back(boxRegion(5, 2.0, 2.4, -0.1, 0.1, 0.15));  // 2.0 m ahead: kept
+  all.regions.push_back(boxRegion(7, 3.2, 3.6, -0.1, 0.1, 0.15));  // 3.2 m ahead: beyond reach
+  SafeRegion across = boxRegion(9, 1.0, 1.4, -0.1, 0.1, 0.15);     // only for a foot turned 90 deg
+  across.yaw_min_rad = kPi / 2 - 0.4;
+  across.yaw_max_rad = kPi / 2 + 0.4;
+  all.regions.push_back(across);
+  SafeRegion wrapped = boxRegion(11, 1.0, 1.4, -0.1, 0.1, 0.15);   // yaw interval given near 2 pi
+  wrapped.yaw_min_rad = 2 * kPi - 0.4;
+  wrapped.yaw_max_rad = 2 * kPi + 0.4;
+  all.regions.push_back(wrapped);
+  Stance s;
+  s.left = foot(Side::Left, 0, 0.13);
+  s.right = foot(Side::Right, 0, -0.13);
+  auto ids = [](const RegionSet& set) {
+    std::vector<int> v;
+    for (const auto& r : set.regions) v.push_back(r.id);
+    return v;
+  };
+  EXPECT_EQ(ids(regionsWithinReach(all, s, 0.0, 2.5, kPi / 4)), (std::vector<int>{3, 5, 11}));
+  // A wide yaw window admits the crossing region; a short reach drops the far block.
+  EXPECT_EQ(ids(regionsWithinReach(all, s, 0.0, 1.5, kPi / 2)), (std::vector<int>{3, 9, 11}));
+  // The regions under the feet stay even when nothing else is near.
+  s.left.region_id = 7;
+  EXPECT_EQ(ids(regionsWithinReach(all, s, 0.0, 0.1, 0.0)), (std::vector<int>{3, 7}));
+}
+
 TEST(WalkingLoop, WalksToTheEndWithoutStoppingAndNeverTouchesTheSwingStep) {
   ExactRobot robot;
   FakePerception perception;

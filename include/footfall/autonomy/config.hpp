@@ -6,7 +6,11 @@ namespace footfall::autonomy {
 
 /// The continuous walking loop (paper Sect. II-A, Algorithm 1).
 struct AutonomyConfig {
-  int plan_steps = 8;                        ///< footsteps per plan in the continuous-walking demo
+  /// Footsteps per plan. Replanning happens at every liftoff, so only the first two steps of a
+  /// plan are ever executed before the next plan replaces it; 4 keeps a look-ahead of two strides
+  /// at a fraction of the branch-and-bound cost of 8 (uneven-gaps with ground-truth maps:
+  /// 4 steps completes with a median planning time of ~45 ms, 8 steps runs into the time limit).
+  int plan_steps = 4;
   double goal_beyond_farthest_region_m = 1.0;///< navigation goal distance past the farthest region
   double heading_rad = 0.0;                  ///< direction of travel (course heading) in the humanoid frame
   double region_ahead_margin_m = 0.10;       ///< a region counts as "ahead" if it reaches this far past the leading foot
@@ -16,6 +20,12 @@ struct AutonomyConfig {
   int max_consecutive_failed_plans = 3;      ///< halt (stuck) after this many failed replans while standing
   double max_wait_for_map_s = 5.0;           ///< halt if standing this long without any region in view
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
+  /// The planner sees only regions within this distance of the stance midpoint (a plan of
+  /// plan_steps steps of at most ~0.35 m cannot use anything farther) ...
+  double plan_reach_m = 2.5;
+  /// ... and whose yaw interval comes within this of the heading (a region offered only for a
+  /// foot turned across the course cannot be used by a plan that walks along it).
+  double plan_yaw_window_rad = 0.7853981633974483;  // pi/4
 
   void visitFields(ConfigVisitor& v);
   void validate() const;

@@ -25,6 +25,12 @@ std::optional<Eigen::Vector3d> navigationGoal(const RegionSet& regions, const Ei
 /// i.e. there is still terrain ahead to walk onto.
 bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading_rad, double margin_m);
 
+/// The regions a plan from `stance` can use: within `reach_m` of the stance midpoint and with a
+/// yaw interval that comes within `yaw_window_rad` of the heading; regions under either foot are
+/// always kept. Ids are preserved.
+RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, double heading_rad, double reach_m,
+                             double yaw_window_rad);
+
 /// Stance after the swing foot lands on `target` (Algorithm 1's predicted configuration).
 Stance predictStance(const Stance& current, const Footstep& target);
 
