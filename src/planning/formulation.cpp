@@ -369,63 +369,205 @@ Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& 
   return f;
 }
 
-// --- objective ------------------------------------------------------------------------------
+// --- shared rows and cost terms --------------------------------------------------------------
 
 namespace {
 
-struct Lin {
-  std::vector<std::pair<int, double>> terms;
-  double c = 0;
-};
-
-void addSquare(Objective& o, double w, const Lin& e) {
-  for (const auto& [i, ai] : e.terms) {
-    o.g(i) += 2 * w * e.c * ai;
-    for (const auto& [j, aj] : e.terms) o.H(i, j) += 2 * w * ai * aj;
+// Adds coef * (variable `var` of step k), folding the stance foot (k = 0) into the constant.
+void addVar(const Formulation& f, StepExpr& e, int k, StepVar var, double coef) {
+  if (k >= 1) {
+    e.add(k, var, coef);
+    return;
   }
-  o.constant += w * e.c * e.c;
-}
-
-// Position, yaw and rotation of step k's predecessor as linear expressions (constants for the
-// stance foot).
-struct Pred {
-  Lin x, y, z, yaw, c, s;
-};
-
-Pred predecessor(const Formulation& f, const Layout& L, int k) {
-  Pred p;
-  if (k == 1) {
-    p.x.c = f.stance.position.x();
-    p.y.c = f.stance.position.y();
-    p.z.c = f.stance.position.z();
-    p.yaw.c = f.stance_yaw;
-    p.c.c = std::cos(f.stance_yaw);
-    p.s.c = std::sin(f.stance_yaw);
-  } else {
-    p.x.terms = {{L.x(k - 1), 1.0}};
-    p.y.terms = {{L.y(k - 1), 1.0}};
-    p.z.terms = {{L.z(k - 1), 1.0}};
-    p.yaw.terms = {{L.yaw(k - 1), 1.0}};
-    p.c.terms = {{L.c(k - 1), 1.0}};
-    p.s.terms = {{L.s(k - 1), 1.0}};
+  double value = 0;
+  switch (var) {
+    case StepVar::X: value = f.stance.position.x(); break;
+    case StepVar::Y: value = f.stance.position.y(); break;
+    case StepVar::Z: value = f.stance.position.z(); break;
+    case StepVar::Yaw: value = f.stance_yaw; break;
+    case StepVar::C: value = std::cos(f.stance_yaw); break;  // the stance foot's exact rotation
+    case StepVar::S: value = std::sin(f.stance_yaw); break;
   }
-  return p;
+  e.constant += coef * value;
 }
 
-// a*var + b*lin
-Lin combine(int var, double a, const Lin& lin, double b) {
-  Lin out;
-  out.terms.emplace_back(var, a);
-  for (const auto& [i, v] : lin.terms) out.terms.emplace_back(i, b * v);
-  out.c = b * lin.c;
-  return out;
+// var_k - var_{k-1}
+StepExpr change(const Formulation& f, int k, StepVar var) {
+  StepExpr e;
+  addVar(f, e, k, var, 1.0);
+  addVar(f, e, k - 1, var, -1.0);
+  return e;
 }
 
-void addLin(Lin& dst, const Lin& src, double scale) {
-  for (const auto& [i, v] : src.terms) dst.terms.emplace_back(i, scale * v);
-  dst.c += scale * src.c;
+StepRow lessEqual(StepExpr e, double rhs) {
+  e.constant -= rhs;
+  return StepRow{std::move(e), false};
 }
 
+}  // namespace
+
+std::vector<StepRow> stepRows(const Formulation& f, int k) {
+  std::vector<StepRow> rows;
+  // Reachability: for each circle (centre a in the stance frame) and facet normal u,
+  // u . (p_k - p_{k-1} - R(c, s) a) <= (r - eps |a|) cos(pi / sides). With the stance foot's
+  // exact rotation (k = 1) eps = 0.
+  const double eps = k == 1 ? 0.0 : f.rotation_error;
+  const double th_lo = k == 1 ? f.stance_yaw : f.breaks.front(), th_hi = k == 1 ? f.stance_yaw : f.breaks.back();
+  for (int i = 0; i < 2; ++i) {
+    const Eigen::Vector2d a = f.circleCentre(k, i);
+    const double rad = f.circles[static_cast<std::size_t>(i)].radius - eps * a.norm();
+    const double rho = rad * f.facet_factor;
+    // A facet can be dropped when the other circle's polygon lies inside it for every stance
+    // yaw the predecessor may take: max over yaw of u . R(yaw) (a_j - a_i) plus the other
+    // radius and the rotation error stays below the facet's offset.
+    const Eigen::Vector2d aj = f.circleCentre(k, 1 - i);
+    const double rad_j = f.circles[static_cast<std::size_t>(1 - i)].radius - eps * aj.norm();
+    const Eigen::Vector2d v = aj - a;
+    for (const auto& u : f.directions) {
+      const double phi = std::atan2(u.y(), u.x()) - std::atan2(v.y(), v.x());
+      auto proj = [&](double th) { return v.norm() * std::cos(th - phi); };
+      double best = std::max(proj(th_lo), proj(th_hi));
+      const double m = std::ceil((th_lo - phi) / (2 * kPi));
+      if (phi + 2 * kPi * m <= th_hi) best = v.norm();
+      if (best + eps * v.norm() + rad_j <= rho - 1e-9) continue;
+      // R(c, s) a = (c a_x - s a_y, s a_x + c a_y): u . R a = c (u.a) + s (u_y a_x - u_x a_y)
+      StepExpr e;
+      addVar(f, e, k, StepVar::X, u.x());
+      addVar(f, e, k - 1, StepVar::X, -u.x());
+      addVar(f, e, k, StepVar::Y, u.y());
+      addVar(f, e, k - 1, StepVar::Y, -u.y());
+      addVar(f, e, k - 1, StepVar::C, -(u.x() * a.x() + u.y() * a.y()));
+      addVar(f, e, k - 1, StepVar::S, -(u.y() * a.x() - u.x() * a.y()));
+      rows.push_back(lessEqual(std::move(e), rho));
+    }
+  }
+  const auto [ylo, yhi] = f.yawWindow(k);
+  StepExpr dyaw = change(f, k, StepVar::Yaw);
+  rows.push_back(lessEqual(dyaw, yhi));
+  for (auto& t : dyaw.terms) t.coef = -t.coef;
+  dyaw.constant = -dyaw.constant;
+  rows.push_back(lessEqual(dyaw, -ylo));
+  StepExpr dz = change(f, k, StepVar::Z);
+  rows.push_back(lessEqual(dz, f.step_up));
+  for (auto& t : dz.terms) t.coef = -t.coef;
+  dz.constant = -dz.constant;
+  rows.push_back(lessEqual(dz, f.step_down));
+  return rows;
+}
+
+std::vector<StepRow> regionRows(const Formulation& f, int k, int r) {
+  const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
+  std::vector<StepRow> rows;
+  for (int i = 0; i < R.A.rows(); ++i) {
+    StepExpr e;
+    e.add(k, StepVar::X, R.A(i, 0));
+    e.add(k, StepVar::Y, R.A(i, 1));
+    e.add(k, StepVar::Yaw, R.A(i, 2));
+    rows.push_back(lessEqual(std::move(e), R.b(i)));
+  }
+  StepExpr plane;
+  plane.add(k, StepVar::Z, 1.0);
+  plane.add(k, StepVar::X, -R.plane_a);
+  plane.add(k, StepVar::Y, -R.plane_b);
+  plane.constant = -R.plane_c;
+  rows.push_back(StepRow{std::move(plane), true});
+  return rows;
+}
+
+std::vector<StepRow> regionHullRows(const Formulation& f, int k, const std::vector<int>& allowed) {
+  std::vector<Eigen::Vector2d> pts;
+  double ylo = kInf, yhi = -kInf, zlo = kInf, zhi = -kInf;
+  for (int r : allowed) {
+    const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
+    pts.insert(pts.end(), R.xy_vertices.begin(), R.xy_vertices.end());
+    ylo = std::min(ylo, R.yaw_min);
+    yhi = std::max(yhi, R.yaw_max);
+    zlo = std::min(zlo, R.z_min);
+    zhi = std::max(zhi, R.z_max);
+  }
+  const Halfplanes hp = hullRows(std::move(pts));
+  std::vector<StepRow> rows;
+  for (int i = 0; i < hp.N.rows(); ++i) {
+    StepExpr e;
+    e.add(k, StepVar::X, hp.N(i, 0));
+    e.add(k, StepVar::Y, hp.N(i, 1));
+    rows.push_back(lessEqual(std::move(e), hp.h(i)));
+  }
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, 1.0}}, 0.0}, yhi));
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, -1.0}}, 0.0}, -ylo));
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Z, 1.0}}, 0.0}, zhi));
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Z, -1.0}}, 0.0}, -zlo));
+  return rows;
+}
+
+std::vector<StepRow> segmentRows(const Formulation& f, int k, int q) {
+  std::vector<StepRow> rows;
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, 1.0}}, 0.0}, f.breaks[static_cast<std::size_t>(q + 1)]));
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, -1.0}}, 0.0}, -f.breaks[static_cast<std::size_t>(q)]));
+  const auto& cl = f.cos_line[static_cast<std::size_t>(q)];
+  const auto& sl = f.sin_line[static_cast<std::size_t>(q)];
+  rows.push_back(StepRow{StepExpr{{{k, StepVar::C, 1.0}, {k, StepVar::Yaw, -cl.x()}}, -cl.y()}, true});
+  rows.push_back(StepRow{StepExpr{{{k, StepVar::S, 1.0}, {k, StepVar::Yaw, -sl.x()}}, -sl.y()}, true});
+  return rows;
+}
+
+std::vector<StepRow> segmentHullRows(const Formulation& f, int k, int lo, int hi) {
+  if (lo == hi) return segmentRows(f, k, lo);
+  std::vector<StepRow> rows;
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, 1.0}}, 0.0}, f.breaks[static_cast<std::size_t>(hi + 1)]));
+  rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, -1.0}}, 0.0}, -f.breaks[static_cast<std::size_t>(lo)]));
+  const Halfplanes& hc = f.cosHull(lo, hi);
+  for (int i = 0; i < hc.N.rows(); ++i)
+    rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, hc.N(i, 0)}, {k, StepVar::C, hc.N(i, 1)}}, 0.0}, hc.h(i)));
+  const Halfplanes& hs = f.sinHull(lo, hi);
+  for (int i = 0; i < hs.N.rows(); ++i)
+    rows.push_back(lessEqual(StepExpr{{{k, StepVar::Yaw, hs.N(i, 0)}, {k, StepVar::S, hs.N(i, 1)}}, 0.0}, hs.h(i)));
+  return rows;
+}
+
+std::vector<CostSquare> stepCost(const Formulation& f, int k) {
+  const double oy = f.lateralSign(k) * f.width_nominal;
+  // Displacement from the nominal stance: p_k - p_{k-1} - R(yaw_{k-1}) [0, oy].
+  StepExpr ex = change(f, k, StepVar::X);
+  addVar(f, ex, k - 1, StepVar::S, oy);
+  StepExpr ey = change(f, k, StepVar::Y);
+  addVar(f, ey, k - 1, StepVar::C, -oy);
+  return {{f.step_w(0), std::move(ex)},
+          {f.step_w(1), std::move(ey)},
+          {f.step_w(2), change(f, k, StepVar::Z)},
+          {f.step_w(3), change(f, k, StepVar::Yaw)}};
+}
+
+std::vector<CostSquare> goalCost(const Formulation& f, int k, Side side) {
+  const Eigen::Vector2d t = f.goalTarget(side);
+  return {{f.goal_w, StepExpr{{{k, StepVar::X, 1.0}}, -t.x()}},
+          {f.goal_w, StepExpr{{{k, StepVar::Y, 1.0}}, -t.y()}},
+          {f.goal_w * f.goal_yaw_w, StepExpr{{{k, StepVar::Yaw, 1.0}}, -f.goal.z()}}};
+}
+
+double stanceGoalCost(const Formulation& f) {
+  const Eigen::Vector2d t = f.goalTarget(f.stance.side);
+  const double dx = f.stance.position.x() - t.x(), dy = f.stance.position.y() - t.y(), dyaw = f.stance_yaw - f.goal.z();
+  return f.goal_w * (dx * dx + dy * dy + f.goal_yaw_w * dyaw * dyaw);
+}
+
+std::vector<CostSquare> rotationRegularisation(const Formulation& f, int k) {
+  return {{f.reg_w, StepExpr{{{k, StepVar::C, 1.0}}, 0.0}}, {f.reg_w, StepExpr{{{k, StepVar::S, 1.0}}, 0.0}}};
+}
+
+// --- dense forms for the n-step subproblem -------------------------------------------------------
+
+namespace {
+void addSquare(Objective& o, const Layout& L, const CostSquare& sq) {
+  const double w = sq.weight;
+  const double c = sq.expr.constant;
+  for (const auto& ti : sq.expr.terms) {
+    const int i = L.col(ti.step, ti.var);
+    o.g(i) += 2 * w * c * ti.coef;
+    for (const auto& tj : sq.expr.terms) o.H(i, L.col(tj.step, tj.var)) += 2 * w * ti.coef * tj.coef;
+  }
+  o.constant += w * c * c;
+}
 }  // namespace
 
 Objective buildObjective(const Formulation& f, int n) {
@@ -434,40 +576,20 @@ Objective buildObjective(const Formulation& f, int n) {
   o.H = Eigen::MatrixXd::Zero(L.size(), L.size());
   o.g = Eigen::VectorXd::Zero(L.size());
   for (int k = 1; k <= n; ++k) {
-    const Pred p = predecessor(f, L, k);
-    const double oy = f.lateralSign(k) * f.width_nominal;
-    // Displacement from the nominal stance: p_k - p_{k-1} - R(yaw_{k-1}) [0, oy].
-    Lin ex = combine(L.x(k), 1.0, p.x, -1.0);
-    addLin(ex, p.s, oy);
-    Lin ey = combine(L.y(k), 1.0, p.y, -1.0);
-    addLin(ey, p.c, -oy);
-    addSquare(o, f.step_w(0), ex);
-    addSquare(o, f.step_w(1), ey);
-    addSquare(o, f.step_w(2), combine(L.z(k), 1.0, p.z, -1.0));
-    addSquare(o, f.step_w(3), combine(L.yaw(k), 1.0, p.yaw, -1.0));
-    if (k < n) {
-      addSquare(o, f.reg_w, Lin{{{L.c(k), 1.0}}, 0.0});
-      addSquare(o, f.reg_w, Lin{{{L.s(k), 1.0}}, 0.0});
-    }
+    for (const auto& sq : stepCost(f, k)) addSquare(o, L, sq);
+    if (k < n)
+      for (const auto& sq : rotationRegularisation(f, k)) addSquare(o, L, sq);
   }
   // Terminal cost on the last two feet (the stance foot when only one step is taken).
   for (int k = n - 1; k <= n; ++k) {
-    const Side side = k >= 1 ? f.sideOf(k) : opposite(f.first_side);
-    const Eigen::Vector2d t = f.goalTarget(side);
-    if (k >= 1) {
-      addSquare(o, f.goal_w, Lin{{{L.x(k), 1.0}}, -t.x()});
-      addSquare(o, f.goal_w, Lin{{{L.y(k), 1.0}}, -t.y()});
-      addSquare(o, f.goal_w * f.goal_yaw_w, Lin{{{L.yaw(k), 1.0}}, -f.goal.z()});
-    } else {
-      const double dx = f.stance.position.x() - t.x(), dy = f.stance.position.y() - t.y(), dyaw = f.stance_yaw - f.goal.z();
-      o.constant += f.goal_w * (dx * dx + dy * dy + f.goal_yaw_w * dyaw * dyaw);
-    }
+    if (k >= 1)
+      for (const auto& sq : goalCost(f, k, f.sideOf(k))) addSquare(o, L, sq);
+    else
+      o.constant += stanceGoalCost(f);
   }
   o.constant += f.trim_cost * n;
   return o;
 }
-
-// --- constraints ----------------------------------------------------------------------------
 
 Eigen::VectorXd& RowSet::addEq(double rhs) {
   eq_rows.emplace_back(Eigen::VectorXd::Zero(cols));
@@ -488,6 +610,13 @@ void RowSet::append(const RowSet& o) {
   in_rhs.insert(in_rhs.end(), o.in_rhs.begin(), o.in_rhs.end());
 }
 
+void RowSet::add(const Layout& L, const std::vector<StepRow>& rows) {
+  for (const StepRow& r : rows) {
+    Eigen::VectorXd& row = r.equality ? addEq(-r.expr.constant) : addIn(-r.expr.constant);
+    for (const auto& t : r.expr.terms) row(L.col(t.step, t.var)) += t.coef;
+  }
+}
+
 void RowSet::toMatrices(Eigen::MatrixXd& Aeq, Eigen::VectorXd& beq, Eigen::MatrixXd& Ain, Eigen::VectorXd& bin) const {
   Aeq.resize(static_cast<Eigen::Index>(eq_rows.size()), cols);
   beq.resize(static_cast<Eigen::Index>(eq_rows.size()));
@@ -503,127 +632,22 @@ void RowSet::toMatrices(Eigen::MatrixXd& Aeq, Eigen::VectorXd& beq, Eigen::Matri
   }
 }
 
-namespace {
-// Adds sum(a_i v_i) + lin.c <= rhs as a row (constants moved to the right).
-void addLinRow(RowSet& rows, const Lin& lin, double rhs) {
-  auto& r = rows.addIn(rhs - lin.c);
-  for (const auto& [i, v] : lin.terms) r(i) += v;
-}
-}  // namespace
-
 RowSet buildStaticRows(const Formulation& f, int n) {
   const Layout L{n};
   RowSet rows;
   rows.cols = L.size();
-  for (int k = 1; k <= n; ++k) {
-    const Pred p = predecessor(f, L, k);
-    // Reachability: for each circle (centre a in the stance frame) and facet normal u,
-    // u . (p_k - p_{k-1} - R(c, s) a) <= (r - eps |a|) cos(pi / sides). With the stance foot's
-    // exact rotation (k = 1) eps = 0.
-    const double eps = k == 1 ? 0.0 : f.rotation_error;
-    const double th_lo = k == 1 ? f.stance_yaw : f.breaks.front(), th_hi = k == 1 ? f.stance_yaw : f.breaks.back();
-    for (int i = 0; i < 2; ++i) {
-      const Eigen::Vector2d a = f.circleCentre(k, i);
-      const double rad = f.circles[static_cast<std::size_t>(i)].radius - eps * a.norm();
-      const double rho = rad * f.facet_factor;
-      // A facet can be dropped when the other circle's polygon lies inside it for every stance
-      // yaw the predecessor may take: max over yaw of u . R(yaw) (a_j - a_i) plus the other
-      // radius and the rotation error stays below the facet's offset.
-      const Eigen::Vector2d aj = f.circleCentre(k, 1 - i);
-      const double rad_j = f.circles[static_cast<std::size_t>(1 - i)].radius - eps * aj.norm();
-      const Eigen::Vector2d v = aj - a;
-      for (const auto& u : f.directions) {
-        const double phi = std::atan2(u.y(), u.x()) - std::atan2(v.y(), v.x());
-        auto proj = [&](double th) { return v.norm() * std::cos(th - phi); };
-        double best = std::max(proj(th_lo), proj(th_hi));
-        const double m = std::ceil((th_lo - phi) / (2 * kPi));
-        if (phi + 2 * kPi * m <= th_hi) best = v.norm();
-        if (best + eps * v.norm() + rad_j <= rho - 1e-9) continue;
-        // R(c, s) a = (c a_x - s a_y, s a_x + c a_y): u . R a = c (u.a) + s (u_y a_x - u_x a_y)
-        Lin e = combine(L.x(k), u.x(), p.x, -u.x());
-        e.terms.emplace_back(L.y(k), u.y());
-        addLin(e, p.y, -u.y());
-        addLin(e, p.c, -(u.x() * a.x() + u.y() * a.y()));
-        addLin(e, p.s, -(u.y() * a.x() - u.x() * a.y()));
-        addLinRow(rows, e, rho);
-      }
-    }
-    const auto [ylo, yhi] = f.yawWindow(k);
-    Lin dyaw = combine(L.yaw(k), 1.0, p.yaw, -1.0);
-    addLinRow(rows, dyaw, yhi);
-    Lin ndyaw = combine(L.yaw(k), -1.0, p.yaw, 1.0);
-    addLinRow(rows, ndyaw, -ylo);
-    Lin dz = combine(L.z(k), 1.0, p.z, -1.0);
-    addLinRow(rows, dz, f.step_up);
-    Lin ndz = combine(L.z(k), -1.0, p.z, 1.0);
-    addLinRow(rows, ndz, f.step_down);
-  }
+  for (int k = 1; k <= n; ++k) rows.add(L, stepRows(f, k));
   return rows;
 }
 
-void addRegionRows(const Formulation& f, const Layout& L, int k, int r, RowSet& rows) {
-  const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
-  for (int i = 0; i < R.A.rows(); ++i) {
-    auto& row = rows.addIn(R.b(i));
-    row(L.x(k)) = R.A(i, 0);
-    row(L.y(k)) = R.A(i, 1);
-    row(L.yaw(k)) = R.A(i, 2);
-  }
-  auto& eq = rows.addEq(R.plane_c);
-  eq(L.z(k)) = 1.0;
-  eq(L.x(k)) = -R.plane_a;
-  eq(L.y(k)) = -R.plane_b;
-}
+void addRegionRows(const Formulation& f, const Layout& L, int k, int r, RowSet& rows) { rows.add(L, regionRows(f, k, r)); }
 
 void addRegionHullRows(const Formulation& f, const Layout& L, int k, const std::vector<int>& allowed, RowSet& rows) {
-  std::vector<Eigen::Vector2d> pts;
-  double ylo = kInf, yhi = -kInf, zlo = kInf, zhi = -kInf;
-  for (int r : allowed) {
-    const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
-    pts.insert(pts.end(), R.xy_vertices.begin(), R.xy_vertices.end());
-    ylo = std::min(ylo, R.yaw_min);
-    yhi = std::max(yhi, R.yaw_max);
-    zlo = std::min(zlo, R.z_min);
-    zhi = std::max(zhi, R.z_max);
-  }
-  const Halfplanes hp = hullRows(std::move(pts));
-  for (int i = 0; i < hp.N.rows(); ++i) {
-    auto& row = rows.addIn(hp.h(i));
-    row(L.x(k)) = hp.N(i, 0);
-    row(L.y(k)) = hp.N(i, 1);
-  }
-  rows.addIn(yhi)(L.yaw(k)) = 1.0;
-  rows.addIn(-ylo)(L.yaw(k)) = -1.0;
-  rows.addIn(zhi)(L.z(k)) = 1.0;
-  rows.addIn(-zlo)(L.z(k)) = -1.0;
+  rows.add(L, regionHullRows(f, k, allowed));
 }
 
 void addSegmentRows(const Formulation& f, const Layout& L, int k, int lo, int hi, RowSet& rows) {
-  rows.addIn(f.breaks[static_cast<std::size_t>(hi + 1)])(L.yaw(k)) = 1.0;
-  rows.addIn(-f.breaks[static_cast<std::size_t>(lo)])(L.yaw(k)) = -1.0;
-  if (lo == hi) {
-    const auto& cl = f.cos_line[static_cast<std::size_t>(lo)];
-    const auto& sl = f.sin_line[static_cast<std::size_t>(lo)];
-    auto& ec = rows.addEq(cl.y());
-    ec(L.c(k)) = 1.0;
-    ec(L.yaw(k)) = -cl.x();
-    auto& es = rows.addEq(sl.y());
-    es(L.s(k)) = 1.0;
-    es(L.yaw(k)) = -sl.x();
-    return;
-  }
-  const Halfplanes& hc = f.cosHull(lo, hi);
-  for (int i = 0; i < hc.N.rows(); ++i) {
-    auto& row = rows.addIn(hc.h(i));
-    row(L.yaw(k)) = hc.N(i, 0);
-    row(L.c(k)) = hc.N(i, 1);
-  }
-  const Halfplanes& hs = f.sinHull(lo, hi);
-  for (int i = 0; i < hs.N.rows(); ++i) {
-    auto& row = rows.addIn(hs.h(i));
-    row(L.yaw(k)) = hs.N(i, 0);
-    row(L.s(k)) = hs.N(i, 1);
-  }
+  rows.add(L, segmentHullRows(f, k, lo, hi));
 }
 
 std::vector<Footstep> extractSteps(const Formulation& f, int n, const Eigen::VectorXd& v,

@@ -100,6 +100,10 @@ struct Formulation {
 /// unbounded are dropped with a warning.
 Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& options);
 
+/// A continuous variable of a planned step (c, s: the rotation auxiliaries of a step as the next
+/// step's stance).
+enum class StepVar { X = 0, Y = 1, Z = 2, Yaw = 3, C = 4, S = 5 };
+
 /// Variable layout of the n-step subproblem: step k (1-based) has x, y, z, yaw and, when k < n,
 /// c, s (the rotation of step k as the next step's stance).
 struct Layout {
@@ -111,7 +115,61 @@ struct Layout {
   int yaw(int k) const { return 6 * (k - 1) + 3; }
   int c(int k) const { return 6 * (k - 1) + 4; }
   int s(int k) const { return 6 * (k - 1) + 5; }
+  int col(int k, StepVar v) const { return 6 * (k - 1) + static_cast<int>(v); }
 };
+
+// --- the model's rows and cost terms, shared by every backend ---------------------------------
+//
+// Every constraint row and cost term of the MIQP is produced once, here, over symbolic step
+// variables; the native branch-and-bound turns them into dense rows of the n-step subproblem and
+// the oracle model (minlp_model.cpp) into big-M rows of the full model with trim binaries, so
+// both solve literally the same model.
+
+struct StepTerm {
+  int step = 1;  ///< 1-based planned step
+  StepVar var = StepVar::X;
+  double coef = 0;
+};
+
+/// Linear expression sum(terms) + constant over step variables (the stance foot's values are
+/// folded into the constant).
+struct StepExpr {
+  std::vector<StepTerm> terms;
+  double constant = 0;
+  void add(int step, StepVar var, double coef) { terms.push_back({step, var, coef}); }
+};
+
+/// expr <= 0, or expr == 0 when `equality`.
+struct StepRow {
+  StepExpr expr;
+  bool equality = false;
+};
+
+/// weight * expr^2
+struct CostSquare {
+  double weight = 0;
+  StepExpr expr;
+};
+
+/// Step k relative to its predecessor: reachability polygon facets, yaw and height change limits.
+std::vector<StepRow> stepRows(const Formulation& f, int k);
+/// Step k in region r: A [x y yaw] <= b, z on the plane.
+std::vector<StepRow> regionRows(const Formulation& f, int k, int r);
+/// Step k's rotation on segment q: yaw within the segment, (c, s) on its chord.
+std::vector<StepRow> segmentRows(const Formulation& f, int k, int q);
+/// Relaxation of "step k's rotation on one of segments lo..hi": convex hull of their chords.
+std::vector<StepRow> segmentHullRows(const Formulation& f, int k, int lo, int hi);
+/// Relaxation of "step k in one of `allowed`": convex hull of their xy projections, yaw and z ranges.
+std::vector<StepRow> regionHullRows(const Formulation& f, int k, const std::vector<int>& allowed);
+/// Displacement of step k from the nominal stance beside its predecessor, per axis x, y, z, yaw
+/// (weighted by step_w).
+std::vector<CostSquare> stepCost(const Formulation& f, int k);
+/// Goal cost of step k's variables as the last foot of `side` (its target).
+std::vector<CostSquare> goalCost(const Formulation& f, int k, Side side);
+/// Goal cost when the stance foot itself is one of the last two feet (only one step taken).
+double stanceGoalCost(const Formulation& f);
+/// Regularisation reg_w (c_k^2 + s_k^2) of step k's rotation auxiliaries.
+std::vector<CostSquare> rotationRegularisation(const Formulation& f, int k);
 
 /// Objective 1/2 v^T H v + g^T v + constant of the n-step subproblem (trim cost included).
 struct Objective {
@@ -129,17 +187,17 @@ struct RowSet {
   Eigen::VectorXd& addEq(double rhs);
   Eigen::VectorXd& addIn(double rhs);
   void append(const RowSet& other);
+  /// Appends shared model rows as dense rows of layout L.
+  void add(const Layout& L, const std::vector<StepRow>& rows);
   void toMatrices(Eigen::MatrixXd& Aeq, Eigen::VectorXd& beq, Eigen::MatrixXd& Ain, Eigen::VectorXd& bin) const;
 };
 
 /// Constraints of the n-step subproblem that do not depend on region or segment choices:
-/// reachability polygons, yaw and height change limits.
+/// stepRows of every step.
 RowSet buildStaticRows(const Formulation& f, int n);
-/// Step k in region r: A [x y yaw] <= b, z on the plane.
+/// Dense forms of regionRows, regionHullRows and segmentRows / segmentHullRows (lo < hi).
 void addRegionRows(const Formulation& f, const Layout& L, int k, int r, RowSet& rows);
-/// Relaxation of "step k in one of `allowed`": convex hull of their xy projections, yaw and z ranges.
 void addRegionHullRows(const Formulation& f, const Layout& L, int k, const std::vector<int>& allowed, RowSet& rows);
-/// Step k's rotation on segment q (lo == hi) or relaxed to the hull of segments lo..hi.
 void addSegmentRows(const Formulation& f, const Layout& L, int k, int lo, int hi, RowSet& rows);
 
 /// Convex hull rows of a 2D point set (bounding box rows when degenerate).

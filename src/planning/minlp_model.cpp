@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "footfall/core/angles.hpp"
 
 namespace footfall::planning::detail {
 
@@ -37,34 +36,56 @@ double MinlpModel::objective(const std::vector<double>& v) const {
 namespace {
 constexpr double kInf = 1e20;
 
-// Linear expressions of step k's predecessor (stance constants for k = 1).
-struct PredLin {
-  SparseLin x, y, z, yaw, c, s;
-};
-PredLin pred(const Formulation& f, const MinlpModel& m, int k) {
-  PredLin p;
-  if (k == 1) {
-    p.x.constant = f.stance.position.x();
-    p.y.constant = f.stance.position.y();
-    p.z.constant = f.stance.position.z();
-    p.yaw.constant = f.stance_yaw;
-    p.c.constant = std::cos(f.stance_yaw);
-    p.s.constant = std::sin(f.stance_yaw);
-  } else {
-    p.x.terms = {{m.x(k - 1), 1}};
-    p.y.terms = {{m.y(k - 1), 1}};
-    p.z.terms = {{m.z(k - 1), 1}};
-    p.yaw.terms = {{m.yaw(k - 1), 1}};
-    p.c.terms = {{m.c(k - 1), 1}};
-    p.s.terms = {{m.s(k - 1), 1}};
-  }
-  return p;
-}
-void add(SparseLin& dst, const SparseLin& src, double scale) {
-  for (const auto& [i, a] : src.terms) dst.terms.emplace_back(i, scale * a);
-  dst.constant += scale * src.constant;
-}
 SparseLin var(int i, double a = 1.0) { return SparseLin{{{i, a}}, 0.0}; }
+
+// The shared model rows over the full model's variables, with each row relaxed by a big-M
+// computed from the variable box (the row's largest value over it), so that the relaxation is as
+// tight as the box allows.
+class Builder {
+ public:
+  explicit Builder(MinlpModel& m) : m_(m) {}
+
+  SparseLin lin(const StepExpr& e) const {
+    SparseLin out;
+    out.constant = e.constant;
+    for (const auto& t : e.terms) out.terms.emplace_back(index(t.step, t.var), t.coef);
+    return out;
+  }
+  int index(int k, StepVar v) const { return m_.x(k) + static_cast<int>(v); }
+
+  // Largest value of lin over the variable box.
+  double maxOver(const SparseLin& l) const {
+    double v = l.constant;
+    for (const auto& [i, a] : l.terms)
+      v += std::max(a * m_.lower[static_cast<std::size_t>(i)], a * m_.upper[static_cast<std::size_t>(i)]);
+    return v;
+  }
+
+  // lin <= 0 whenever relax == 0, where relax = constant + sum(coef * binary) is 0 or 1:
+  // lin <= M relax with M = max(lin over the box).
+  void addRelaxed(const SparseLin& l, const SparseLin& relax) {
+    const double M = std::max(0.0, maxOver(l));
+    SparseLin row = l;
+    for (const auto& [i, a] : relax.terms) row.terms.emplace_back(i, -M * a);
+    m_.addRow(std::move(row), -kInf, M * relax.constant);
+  }
+  void addRelaxed(const StepRow& r, const SparseLin& relax) {
+    SparseLin l = lin(r.expr);
+    addRelaxed(l, relax);
+    if (r.equality) {
+      for (auto& [i, a] : l.terms) a = -a;
+      l.constant = -l.constant;
+      addRelaxed(l, relax);
+    }
+  }
+  void addRelaxed(const std::vector<StepRow>& rows, const SparseLin& relax) {
+    for (const auto& r : rows) addRelaxed(r, relax);
+  }
+
+ private:
+  MinlpModel& m_;
+};
+
 }  // namespace
 
 MinlpModel buildMinlp(const Formulation& f) {
@@ -72,33 +93,28 @@ MinlpModel buildMinlp(const Formulation& f) {
   m.M = f.max_steps;
   m.R = static_cast<int>(f.regions.size());
   m.K = f.segments();
-  // Bounding box of everything, for variable bounds and big-M constants.
+  // Variable box: every untrimmed step lies in a region and a trimmed one repeats an earlier
+  // step or the stance foot, so the regions' and the stance foot's extents bound every step.
   Eigen::Vector2d lo = f.stance.position.head<2>(), hi = lo;
-  lo = lo.cwiseMin(f.goal.head<2>());
-  hi = hi.cwiseMax(f.goal.head<2>());
   double zlo = f.stance.position.z(), zhi = zlo;
+  double ylo = std::min(f.breaks.front(), f.stance_yaw), yhi = std::max(f.breaks.back(), f.stance_yaw);
   for (const auto& r : f.regions) {
     lo = lo.cwiseMin(r.box_min);
     hi = hi.cwiseMax(r.box_max);
     zlo = std::min(zlo, r.z_min);
     zhi = std::max(zhi, r.z_max);
+    ylo = std::min(ylo, r.yaw_min);
+    yhi = std::max(yhi, r.yaw_max);
   }
-  lo -= Eigen::Vector2d::Constant(1.0);
-  hi += Eigen::Vector2d::Constant(1.0);
-  zlo -= 1.0;
-  zhi += 1.0;
-  const double ylo = std::min(f.breaks.front(), f.stance_yaw) - kPi, yhi = std::max(f.breaks.back(), f.stance_yaw) + kPi;
-  const double span = std::max({hi.x() - lo.x(), hi.y() - lo.y(), zhi - zlo, yhi - ylo});
-  const double bigM = 4 * span + 4;
-
+  const double pad = 1e-6;
   for (int k = 1; k <= m.M; ++k) {
-    m.addVariable(lo.x(), hi.x(), false);
-    m.addVariable(lo.y(), hi.y(), false);
-    m.addVariable(zlo, zhi, false);
-    m.addVariable(ylo, yhi, false);
-    m.addVariable(-1.5, 1.5, false);
-    m.addVariable(-1.5, 1.5, false);
-    for (int a = 0; a < 4; ++a) m.addVariable(-bigM, bigM, false);
+    m.addVariable(lo.x() - pad, hi.x() + pad, false);
+    m.addVariable(lo.y() - pad, hi.y() + pad, false);
+    m.addVariable(zlo - pad, zhi + pad, false);
+    m.addVariable(ylo - pad, yhi + pad, false);
+    m.addVariable(-1, 1, false);  // chords lie inside the unit circle
+    m.addVariable(-1, 1, false);
+    for (int a = 0; a < 4; ++a) m.addVariable(0, 0, false);  // bounds set below, from the box
   }
   for (int k = 1; k <= m.M; ++k)
     for (int r = 0; r < m.R; ++r) m.addVariable(0, 1, true);
@@ -106,141 +122,74 @@ MinlpModel buildMinlp(const Formulation& f) {
     for (int q = 0; q < m.K; ++q) m.addVariable(0, k < m.M ? 1 : 0, true);
   for (int k = 1; k <= m.M; ++k) m.addVariable(0, k == 1 ? 0 : 1, true);  // at least one step
 
+  Builder B(m);
   for (int k = 1; k <= m.M; ++k) {
-    const PredLin p = pred(f, m, k);
-    const int t = m.trim(k);
-    // Reachability rows (as in buildStaticRows), relaxed for trimmed steps.
-    const double eps = k == 1 ? 0.0 : f.rotation_error;
-    for (int i = 0; i < 2; ++i) {
-      const Eigen::Vector2d a = f.circleCentre(k, i);
-      const double rho = (f.circles[static_cast<std::size_t>(i)].radius - eps * a.norm()) * f.facet_factor;
-      for (const auto& u : f.directions) {
-        SparseLin e = var(m.x(k), u.x());
-        e.terms.emplace_back(m.y(k), u.y());
-        add(e, p.x, -u.x());
-        add(e, p.y, -u.y());
-        add(e, p.c, -(u.x() * a.x() + u.y() * a.y()));
-        add(e, p.s, -(u.y() * a.x() - u.x() * a.y()));
-        e.terms.emplace_back(t, -bigM);
-        m.addRow(e, -kInf, rho);
-      }
-    }
-    const auto [wlo, whi] = f.yawWindow(k);
-    SparseLin dyaw = var(m.yaw(k));
-    add(dyaw, p.yaw, -1);
-    SparseLin dz = var(m.z(k));
-    add(dz, p.z, -1);
-    for (auto [lin, l, h] : {std::tuple{dyaw, wlo, whi}, std::tuple{dz, -f.step_down, f.step_up}}) {
-      SparseLin up = lin;
-      up.terms.emplace_back(t, -bigM);
-      m.addRow(up, -kInf, h);
-      SparseLin dn = lin;
-      dn.terms.emplace_back(t, bigM);
-      m.addRow(dn, l, kInf);
-    }
-    // Displacement from the nominal stance, e = p_k - p_{k-1} - R(yaw_{k-1}) [0, oy] (free when trimmed).
-    const double oy = f.lateralSign(k) * f.width_nominal;
-    SparseLin ex = var(m.x(k));
-    add(ex, p.x, -1);
-    add(ex, p.s, oy);
-    SparseLin ey = var(m.y(k));
-    add(ey, p.y, -1);
-    add(ey, p.c, -oy);
-    const SparseLin disp[4] = {ex, ey, dz, dyaw};
+    const SparseLin trimmed = var(m.trim(k));
+    // Step rows (reachability, yaw and height change), relaxed for trimmed steps.
+    B.addRelaxed(stepRows(f, k), trimmed);
+    // Displacement cost through e_k = displacement (free, hence 0, when trimmed).
+    const std::vector<CostSquare> cost = stepCost(f, k);
     for (int a = 0; a < 4; ++a) {
-      SparseLin d = var(m.e(k, a));
-      add(d, disp[a], -1);
-      SparseLin up = d;
-      up.terms.emplace_back(t, -bigM);
-      m.addRow(up, -kInf, 0);
-      SparseLin dn = d;
-      dn.terms.emplace_back(t, bigM);
-      m.addRow(dn, 0, kInf);
-      m.squares.emplace_back(f.step_w(a), var(m.e(k, a)));
+      const SparseLin d = B.lin(cost[static_cast<std::size_t>(a)].expr);
+      const double dmax = B.maxOver(d);
+      SparseLin nd = d;
+      for (auto& [i, c] : nd.terms) c = -c;
+      nd.constant = -nd.constant;
+      const double dmin = -B.maxOver(nd);
+      const int e = m.e(k, a);
+      m.lower[static_cast<std::size_t>(e)] = std::min(dmin, 0.0);
+      m.upper[static_cast<std::size_t>(e)] = std::max(dmax, 0.0);
+      SparseLin diff = var(e);
+      diff.terms.insert(diff.terms.end(), nd.terms.begin(), nd.terms.end());
+      diff.constant = nd.constant;
+      B.addRelaxed(diff, trimmed);
+      SparseLin ndiff = diff;
+      for (auto& [i, c] : ndiff.terms) c = -c;
+      ndiff.constant = -ndiff.constant;
+      B.addRelaxed(ndiff, trimmed);
+      m.squares.emplace_back(cost[static_cast<std::size_t>(a)].weight, var(e));
     }
-    // Exactly one region unless trimmed.
+    // Exactly one region unless trimmed; the region's rows hold where its binary is 1.
     SparseLin one;
     for (int r = 0; r < m.R; ++r) one.terms.emplace_back(m.region(k, r), 1);
-    one.terms.emplace_back(t, 1);
+    one.terms.emplace_back(m.trim(k), 1);
     m.addRow(one, 1, 1);
-    for (int r = 0; r < m.R; ++r) {
-      const RegionInfo& R = f.regions[static_cast<std::size_t>(r)];
-      const int h = m.region(k, r);
-      for (int i = 0; i < R.A.rows(); ++i) {
-        // big-M from the variable box: the row's largest value over it.
-        double mrow = -R.b(i);
-        mrow += std::max(R.A(i, 0) * lo.x(), R.A(i, 0) * hi.x()) + std::max(R.A(i, 1) * lo.y(), R.A(i, 1) * hi.y()) +
-                std::max(R.A(i, 2) * ylo, R.A(i, 2) * yhi);
-        mrow = std::max(mrow, 0.0) + 1.0;
-        SparseLin row{{{m.x(k), R.A(i, 0)}, {m.y(k), R.A(i, 1)}, {m.yaw(k), R.A(i, 2)}, {h, mrow}}, 0};
-        m.addRow(row, -kInf, R.b(i) + mrow);
-      }
-      SparseLin plane{{{m.z(k), 1}, {m.x(k), -R.plane_a}, {m.y(k), -R.plane_b}}, -R.plane_c};
-      SparseLin up = plane;
-      up.terms.emplace_back(h, bigM);
-      m.addRow(up, -kInf, bigM);
-      SparseLin dn = plane;
-      dn.terms.emplace_back(h, -bigM);
-      m.addRow(dn, -bigM, kInf);
-    }
+    for (int r = 0; r < m.R; ++r) B.addRelaxed(regionRows(f, k, r), SparseLin{{{m.region(k, r), -1.0}}, 1.0});
     // Rotation segment of step k (used by step k + 1; free when k + 1 is trimmed).
     if (k < m.M) {
       const int tn = m.trim(k + 1);
       SparseLin one_seg;
       for (int q = 0; q < m.K; ++q) one_seg.terms.emplace_back(m.segment(k, q), 1);
       m.addRow(one_seg, 1, 1);
-      for (int q = 0; q < m.K; ++q) {
-        const int sq = m.segment(k, q);
-        // yaw >= break_q - M (1 - sigma + t_{k+1}); yaw <= break_{q+1} + M (1 - sigma + t_{k+1})
-        m.addRow(SparseLin{{{m.yaw(k), 1}, {sq, -bigM}, {tn, bigM}}, 0}, f.breaks[static_cast<std::size_t>(q)] - bigM, kInf);
-        m.addRow(SparseLin{{{m.yaw(k), 1}, {sq, bigM}, {tn, -bigM}}, 0}, -kInf, f.breaks[static_cast<std::size_t>(q + 1)] + bigM);
-        const std::pair<int, Eigen::Vector2d> lines[2] = {{m.c(k), f.cos_line[static_cast<std::size_t>(q)]},
-                                                          {m.s(k), f.sin_line[static_cast<std::size_t>(q)]}};
-        for (const auto& [vi, line] : lines) {
-          // |aux - (slope yaw + intercept)| <= M (1 - sigma + t_{k+1})
-          m.addRow(SparseLin{{{vi, 1}, {m.yaw(k), -line.x()}, {sq, bigM}, {tn, -bigM}}, -line.y()}, -kInf, bigM);
-          m.addRow(SparseLin{{{vi, 1}, {m.yaw(k), -line.x()}, {sq, -bigM}, {tn, bigM}}, -line.y()}, -bigM, kInf);
-        }
-      }
-      m.squares.emplace_back(f.reg_w, var(m.c(k)));
-      m.squares.emplace_back(f.reg_w, var(m.s(k)));
+      for (int q = 0; q < m.K; ++q)
+        B.addRelaxed(segmentRows(f, k, q), SparseLin{{{m.segment(k, q), -1.0}, {tn, 1.0}}, 1.0});
+      for (const auto& sq : rotationRegularisation(f, k)) m.squares.emplace_back(sq.weight, B.lin(sq.expr));
       // Trimming is monotone: once trimmed, every later step is.
       m.addRow(SparseLin{{{m.trim(k), 1}, {m.trim(k + 1), -1}}, 0}, -kInf, 0);
     }
-    // A trimmed step repeats the same foot's previous pose: |p_k - p_{k-2}| <= M (1 - t_k).
+    // A trimmed step repeats the same foot's previous pose: p_k = p_{k-2} when t_k = 1.
     if (k >= 2) {
-      const SparseLin prev2[4] = {
-          k >= 3 ? var(m.x(k - 2)) : SparseLin{{}, f.stance.position.x()},
-          k >= 3 ? var(m.y(k - 2)) : SparseLin{{}, f.stance.position.y()},
-          k >= 3 ? var(m.z(k - 2)) : SparseLin{{}, f.stance.position.z()},
-          k >= 3 ? var(m.yaw(k - 2)) : SparseLin{{}, f.stance_yaw}};
-      const int cur[4] = {m.x(k), m.y(k), m.z(k), m.yaw(k)};
-      for (int a = 0; a < 4; ++a) {
-        SparseLin d = var(cur[a]);
-        add(d, prev2[a], -1);
-        SparseLin up = d;
-        up.terms.emplace_back(t, bigM);
-        m.addRow(up, -kInf, bigM);
-        SparseLin dn = d;
-        dn.terms.emplace_back(t, -bigM);
-        m.addRow(dn, -bigM, kInf);
+      for (StepVar v : {StepVar::X, StepVar::Y, StepVar::Z, StepVar::Yaw}) {
+        StepExpr d;
+        d.add(k, v, 1.0);
+        if (k >= 3) {
+          d.add(k - 2, v, -1.0);
+        } else {
+          const double stance[4] = {f.stance.position.x(), f.stance.position.y(), f.stance.position.z(), f.stance_yaw};
+          d.constant = -stance[static_cast<int>(v)];
+        }
+        B.addRelaxed(StepRow{d, true}, SparseLin{{{m.trim(k), -1.0}}, 1.0});
       }
     }
-    m.linear.emplace_back(t, -f.trim_cost);
+    m.linear.emplace_back(m.trim(k), -f.trim_cost);
   }
   m.constant += f.trim_cost * m.M;
   // Terminal cost on the last two steps (copies of the last real step of each side).
   for (int k = m.M - 1; k <= m.M; ++k) {
-    const Side side = k >= 1 ? f.sideOf(k) : opposite(f.first_side);
-    const Eigen::Vector2d tg = f.goalTarget(side);
-    if (k >= 1) {
-      m.squares.emplace_back(f.goal_w, SparseLin{{{m.x(k), 1}}, -tg.x()});
-      m.squares.emplace_back(f.goal_w, SparseLin{{{m.y(k), 1}}, -tg.y()});
-      m.squares.emplace_back(f.goal_w * f.goal_yaw_w, SparseLin{{{m.yaw(k), 1}}, -f.goal.z()});
-    } else {
-      const double dx = f.stance.position.x() - tg.x(), dy = f.stance.position.y() - tg.y(), dyaw = f.stance_yaw - f.goal.z();
-      m.constant += f.goal_w * (dx * dx + dy * dy + f.goal_yaw_w * dyaw * dyaw);
-    }
+    if (k >= 1)
+      for (const auto& sq : goalCost(f, k, f.sideOf(k))) m.squares.emplace_back(sq.weight, B.lin(sq.expr));
+    else
+      m.constant += stanceGoalCost(f);
   }
   return m;
 }
