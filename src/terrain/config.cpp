@@ -25,6 +25,7 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("yaw_half_range_rad", yaw_half_range_rad, "half width of each region's yaw interval");
   v.field("course_heading_rad", course_heading_rad, "walking direction; each region also gets an interval around it");
   v.field("yaw_merge_rad", yaw_merge_rad, "dominant direction this close to the heading gives a single interval");
+  v.field("threads", threads, "worker threads of the segmentation (results do not depend on it)");
 }
 
 void TerrainConfig::validate() const {
@@ -48,6 +49,7 @@ void TerrainConfig::validate() const {
   if (!(yaw_half_range_rad >= 0 && yaw_half_range_rad < kPi / 2))
     fail(ErrorCategory::Config, "terrain.yaw_half_range_rad must be in [0, pi/2), got {}", yaw_half_range_rad);
   if (!std::isfinite(course_heading_rad)) fail(ErrorCategory::Config, "terrain.course_heading_rad must be finite");
+  if (threads < 1 || threads > 64) fail(ErrorCategory::Config, "terrain.threads must be in [1, 64], got {}", threads);
   if (!(yaw_merge_rad >= 0)) fail(ErrorCategory::Config, "terrain.yaw_merge_rad must be >= 0");
 }
 

@@ -1,8 +1,10 @@
 #include "footfall/terrain/regions.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "footfall/core/angles.hpp"
 #include "footfall/core/error.hpp"
@@ -210,16 +212,23 @@ int CellMask::count() const {
 }
 
 std::vector<Eigen::Vector2d> CellMask::cornerPoints() const {
+  // The hull of a union of cells is the hull of the outer corners of each row's first and
+  // last inside cell (every other cell of the row lies between them).
   std::vector<Eigen::Vector2d> pts;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      if (!at(r, c)) continue;
-      if (at(r - 1, c) && at(r + 1, c) && at(r, c - 1) && at(r, c + 1)) continue;  // interior: not on the hull
-      pts.push_back(cellCorner(r, c));
-      pts.push_back(cellCorner(r, c + 1));
-      pts.push_back(cellCorner(r + 1, c));
-      pts.push_back(cellCorner(r + 1, c + 1));
-    }
+  for (int r = 0; r < rows; ++r) {
+    const unsigned char* row = inside.data() + static_cast<std::size_t>(r) * cols;
+    int first = -1, last = -1;
+    for (int c = 0; c < cols; ++c)
+      if (row[c]) {
+        if (first < 0) first = c;
+        last = c;
+      }
+    if (first < 0) continue;
+    pts.push_back(cellCorner(r, first));
+    pts.push_back(cellCorner(r + 1, first));
+    pts.push_back(cellCorner(r, last + 1));
+    pts.push_back(cellCorner(r + 1, last + 1));
+  }
   return pts;
 }
 
@@ -402,12 +411,30 @@ FootHalfspaces shrinkForFoot(const ConvexPolygon2& region, const ConvexPolygon2&
   out.b.resize(n + 2);
   constexpr int kSamples = 33;
   const double width = yaw_max_rad - yaw_min_rad;
+  // Polar form of the foot's vertices and the sampled yaws, once (trigonometry dominated here).
+  const std::size_t nv = foot.vertices().size();
+  std::vector<double> radius(nv), angle(nv);
+  for (std::size_t j = 0; j < nv; ++j) {
+    radius[j] = foot.vertices()[j].norm();
+    angle[j] = std::atan2(foot.vertices()[j].y(), foot.vertices()[j].x());
+  }
+  std::array<double, kSamples> t{}, cos_t{}, sin_t{};
+  for (int k = 0; k < kSamples; ++k) {
+    t[k] = yaw_min_rad + width * k / (kSamples - 1);
+    cos_t[k] = std::cos(t[k]);
+    sin_t[k] = std::sin(t[k]);
+  }
+  std::vector<double> cos_phi(nv), sin_phi(nv);
   for (int i = 0; i < n; ++i) {
     const double alpha = std::atan2(h.A(i, 1), h.A(i, 0));
-    // support(t) = max over foot vertices of a_i . R(t) v = r_v cos(t + psi_v - alpha)
-    auto support = [&](double t) {
+    for (std::size_t j = 0; j < nv; ++j) {
+      cos_phi[j] = radius[j] * std::cos(angle[j] - alpha);
+      sin_phi[j] = radius[j] * std::sin(angle[j] - alpha);
+    }
+    // support(t_k) = max over foot vertices of a_i . R(t_k) v = r_v cos(t_k + psi_v - alpha)
+    auto support = [&](int k) {
       double m = -std::numeric_limits<double>::infinity();
-      for (const auto& v : foot.vertices()) m = std::max(m, v.norm() * std::cos(t + std::atan2(v.y(), v.x()) - alpha));
+      for (std::size_t j = 0; j < nv; ++j) m = std::max(m, cos_t[k] * cos_phi[j] - sin_t[k] * sin_phi[j]);
       return m;
     };
     // Yaw slope d: keep the line through the support's maximum at an end of the interval as
@@ -415,24 +442,22 @@ FootHalfspaces shrinkForFoot(const ConvexPolygon2& region, const ConvexPolygon2&
     // offset c is then the exact max of support(t) - d t, so the row is conservative.
     double d = 0.0;
     if (width > 1e-12) {
-      std::array<double, kSamples> t{}, s{};
+      std::array<double, kSamples> sup{};
       int kmax = 0;
       for (int k = 0; k < kSamples; ++k) {
-        t[k] = yaw_min_rad + width * k / (kSamples - 1);
-        s[k] = support(t[k]);
-        if (s[k] > s[kmax]) kmax = k;
+        sup[k] = support(k);
+        if (sup[k] > sup[kmax]) kmax = k;
       }
       if (kmax == 0) {
         d = -std::numeric_limits<double>::infinity();
-        for (int k = 1; k < kSamples; ++k) d = std::max(d, (s[k] - s[0]) / (t[k] - t[0]));
+        for (int k = 1; k < kSamples; ++k) d = std::max(d, (sup[k] - sup[0]) / (t[k] - t[0]));
       } else if (kmax == kSamples - 1) {
         d = std::numeric_limits<double>::infinity();
-        for (int k = 0; k < kSamples - 1; ++k) d = std::min(d, (s[kmax] - s[k]) / (t[kmax] - t[k]));
+        for (int k = 0; k < kSamples - 1; ++k) d = std::min(d, (sup[kmax] - sup[k]) / (t[kmax] - t[k]));
       }
     }
     double c = -std::numeric_limits<double>::infinity();
-    for (const auto& v : foot.vertices())
-      c = std::max(c, maxShiftedCosine(v.norm(), std::atan2(v.y(), v.x()) - alpha, d, yaw_min_rad, yaw_max_rad));
+    for (std::size_t j = 0; j < nv; ++j) c = std::max(c, maxShiftedCosine(radius[j], angle[j] - alpha, d, yaw_min_rad, yaw_max_rad));
     out.A.row(i) << h.A(i, 0), h.A(i, 1), d;
     out.b(i) = h.b(i) - c;
   }

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
-#include <deque>
+#include <atomic>
+#include <exception>
+#include <limits>
 #include <optional>
+#include <thread>
 
 #include <Eigen/Eigenvalues>
 
@@ -18,11 +22,9 @@ namespace {
 
 using ByteLayer = Eigen::Matrix<unsigned char, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-constexpr std::array<std::array<int, 2>, 4> kNeighbours4 = {{{-1, 0}, {1, 0}, {0, -1}, {0, 1}}};
-
 Eigen::Vector3d cellPoint(const Heightmap& map, int r, int c) {
-  const Eigen::Vector2d xy = map.geometry.cellCenter(r, c);
-  return {xy.x(), xy.y(), static_cast<double>(map.height(r, c))};
+  const GridGeometry& g = map.geometry;  // GridGeometry::cellCenter, inlined
+  return {g.origin.x() + (c + 0.5) * g.resolution_m, g.origin.y() + (r + 0.5) * g.resolution_m, static_cast<double>(map.height(r, c))};
 }
 
 double cellSigma(const Heightmap& map, int r, int c) {
@@ -31,40 +33,72 @@ double cellSigma(const Heightmap& map, int r, int c) {
   return std::isfinite(v) && v > 0 ? std::sqrt(static_cast<double>(v)) : 0.0;
 }
 
-/// Height continuity between neighbours: the step from i to j, minus what the slope at i predicts.
-bool continuous(const Heightmap& map, double slope_x, double slope_y, int ri, int ci, int rj, int cj, double max_step) {
-  const double res = map.geometry.resolution_m;
-  const double predicted = slope_x * (cj - ci) * res + slope_y * (rj - ri) * res;
-  return std::abs(static_cast<double>(map.height(rj, cj)) - map.height(ri, ci) - predicted) <= max_step;
-}
-
 /// Total least-squares plane of the cell centres (as core's fitPlane, without copying the
-/// points: two passes over the cells).
-std::optional<PlaneFit> fitCells(const Heightmap& map, const std::vector<Eigen::Vector2i>& cells) {
-  if (cells.size() < 3) return std::nullopt;
+/// points: two passes over the cells). `forEach(f)` calls f(row, col) for every cell.
+template <class ForEach>
+std::optional<PlaneFit> fitCells(const Heightmap& map, std::size_t count, const ForEach& forEach) {
+  if (count < 3) return std::nullopt;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& p : cells) centroid += cellPoint(map, p.x(), p.y());
-  centroid /= static_cast<double>(cells.size());
+  forEach([&](int r, int c) { centroid += cellPoint(map, r, c); });
+  centroid /= static_cast<double>(count);
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto& p : cells) {
-    const Eigen::Vector3d d = cellPoint(map, p.x(), p.y()) - centroid;
+  forEach([&](int r, int c) {
+    const Eigen::Vector3d d = cellPoint(map, r, c) - centroid;
     scatter.noalias() += d * d.transpose();
-  }
+  });
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
   const Eigen::Vector3d ev = eig.eigenvalues();
   if (!(ev(1) > 1e-12 * std::max(1.0, ev(2)))) return std::nullopt;  // collinear cells
   PlaneFit fit;
   fit.plane = Plane::fromPointNormal(centroid, eig.eigenvectors().col(0)).orientedUp();
-  fit.num_points = cells.size();
+  fit.num_points = count;
   double sum_sq = 0.0;
-  for (const auto& p : cells) {
-    const double r = std::abs(fit.plane.signedDistance(cellPoint(map, p.x(), p.y())));
-    sum_sq += r * r;
-    fit.max_residual_m = std::max(fit.max_residual_m, r);
-  }
-  fit.rms_residual_m = std::sqrt(sum_sq / static_cast<double>(cells.size()));
+  forEach([&](int r, int c) {
+    const double d = std::abs(fit.plane.signedDistance(cellPoint(map, r, c)));
+    sum_sq += d * d;
+    fit.max_residual_m = std::max(fit.max_residual_m, d);
+  });
+  fit.rms_residual_m = std::sqrt(sum_sq / static_cast<double>(count));
   return fit;
 }
+
+std::optional<PlaneFit> fitCells(const Heightmap& map, const std::vector<Eigen::Vector2i>& cells) {
+  return fitCells(map, cells.size(), [&cells](const auto& f) {
+    for (const auto& p : cells) f(p.x(), p.y());
+  });
+}
+
+/// Runs body(item) for items 0 .. n-1 on `threads` threads (the calling one included), each
+/// thread taking the next unclaimed item. Exceptions are rethrown on the calling thread.
+template <class Body>
+void parallelFor(int n, int threads, const Body& body) {
+  threads = std::clamp(threads, 1, std::max(1, n));
+  if (threads == 1) {
+    for (int i = 0; i < n; ++i) body(i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(threads));
+  auto work = [&](int t) {
+    try {
+      for (int i = next++; i < n; i = next++) body(i);
+    } catch (...) {
+      errors[static_cast<std::size_t>(t)] = std::current_exception();
+      next = n;
+    }
+  };
+  std::vector<std::thread> workers;
+  workers.reserve(static_cast<std::size_t>(threads - 1));
+  for (int t = 1; t < threads; ++t) workers.emplace_back(work, t);
+  work(0);
+  for (auto& w : workers) w.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+/// Rows per band of the surface analysis: fixed, so the result does not depend on the number
+/// of threads (each band restarts its sliding sums).
+constexpr int kBandRows = 100;
 
 }  // namespace
 
@@ -85,85 +119,196 @@ SurfaceAnalysis analyzeSurface(const Heightmap& map, const TerrainConfig& config
   s.slope_y = GridLayer::Constant(R, C, nan);
   s.gated = ByteLayer::Zero(R, C);
   s.planar = ByteLayer::Zero(R, C);
+  if (R <= 0 || C <= 0) return s;
 
   // A layer that carries no information (absent, all NaN or all zero) is not used for gating:
   // ground-truth rasters have neither variance nor observation counts.
   const bool use_obs = map.observations.size() != 0 && map.observations.maxCoeff() > 0;
-  const bool use_var = map.variance.size() != 0 && map.variance.unaryExpr([](float v) { return std::isfinite(v) ? 1.0f : 0.0f; }).sum() > 0;
+  const bool use_var = map.variance.size() != 0 &&
+                       std::any_of(map.variance.data(), map.variance.data() + map.variance.size(), [](float v) { return std::isfinite(v); });
+  const int bands = (R + kBandRows - 1) / kBandRows;
+  const int threads = config.threads;
+
+  // Gating, with per-row height sums (added in row order, so the reference height does not
+  // depend on the number of threads).
+  std::vector<double> row_sum(static_cast<std::size_t>(R), 0.0);
+  std::vector<long long> row_count(static_cast<std::size_t>(R), 0);
+  parallelFor(bands, threads, [&](int band) {
+    for (int r = band * kBandRows; r < std::min(R, (band + 1) * kBandRows); ++r) {
+      const float* z_row = map.height.data() + static_cast<std::size_t>(r) * C;
+      unsigned char* g_row = s.gated.data() + static_cast<std::size_t>(r) * C;
+      double sum = 0.0;
+      long long count = 0;
+      for (int c = 0; c < C; ++c) {
+        const float z = z_row[c];
+        if (!std::isfinite(z)) continue;
+        // A cell with exactly zero variance is ground truth (simulator rasters): its single
+        // "observation" is not a confidence, so the observation gate does not apply to it.
+        const bool exact = use_var && map.variance(r, c) == 0.0f;
+        if (use_obs && !exact && map.observations(r, c) < config.min_observations) continue;
+        if (use_var) {
+          const float v = map.variance(r, c);
+          if (!std::isfinite(v) || v > config.max_height_variance_m2) continue;
+        }
+        g_row[c] = 1;
+        sum += z;
+        ++count;
+      }
+      row_sum[static_cast<std::size_t>(r)] = sum;
+      row_count[static_cast<std::size_t>(r)] = count;
+    }
+  });
   double z_sum = 0.0;
   long long z_count = 0;
-  for (int r = 0; r < R; ++r)
-    for (int c = 0; c < C; ++c) {
-      const float z = map.height(r, c);
-      if (!std::isfinite(z)) continue;
-      // A cell with exactly zero variance is ground truth (simulator rasters): its single
-      // "observation" is not a confidence, so the observation gate does not apply to it.
-      const bool exact = use_var && map.variance(r, c) == 0.0f;
-      if (use_obs && !exact && map.observations(r, c) < config.min_observations) continue;
-      if (use_var) {
-        const float v = map.variance(r, c);
-        if (!std::isfinite(v) || v > config.max_height_variance_m2) continue;
-      }
-      s.gated(r, c) = 1;
-      z_sum += z;
-      ++z_count;
-    }
+  for (int r = 0; r < R; ++r) {
+    z_sum += row_sum[static_cast<std::size_t>(r)];
+    z_count += row_count[static_cast<std::size_t>(r)];
+  }
   if (z_count == 0) return s;
   const double z_ref = z_sum / static_cast<double>(z_count);
 
   // Sliding-window sums of the moments (1, x, y, z, xx, xy, yy, xz, yz, zz) of the gated cells,
   // x/y in cell units: per column a running sum over the window's rows, then a running sum
   // along the row, so every window's least-squares plane z = a x + b y + c costs O(1) and the
-  // memory is one row (a full integral image would be 80 bytes per cell).
+  // memory is one row per band (a full integral image would be 80 bytes per cell). Bands of
+  // rows run in parallel, each starting its sums afresh.
   constexpr int K = 10;
   const int half = std::max(1, static_cast<int>(std::lround(config.normal_radius_m / res)));
   const double cos_max_slope = std::cos(degToRad(config.max_slope_deg));
-  std::vector<std::array<double, K>> column(static_cast<std::size_t>(C), std::array<double, K>{});
-  auto addRow = [&](int r, double sign) {
-    for (int c = 0; c < C; ++c) {
-      if (!s.gated(r, c)) continue;
-      const double x = c, y = r, z = map.height(r, c) - z_ref;
-      const std::array<double, K> m = {1, x, y, z, x * x, x * y, y * y, x * z, y * z, z * z};
-      auto& col = column[static_cast<std::size_t>(c)];
-      for (int k = 0; k < K; ++k) col[k] += sign * m[k];
+  const double inv_res = 1.0 / res;
+  parallelFor(bands, threads, [&](int band) {
+    const int r_begin = band * kBandRows, r_end = std::min(R, (band + 1) * kBandRows);
+    std::vector<std::array<double, K>> column(static_cast<std::size_t>(C), std::array<double, K>{});
+    auto addRow = [&](int r, double sign) {
+      const unsigned char* g_row = s.gated.data() + static_cast<std::size_t>(r) * C;
+      const float* z_row = map.height.data() + static_cast<std::size_t>(r) * C;
+      for (int c = 0; c < C; ++c) {
+        if (!g_row[c]) continue;
+        const double x = c, y = r, z = z_row[c] - z_ref;
+        const std::array<double, K> m = {1, x, y, z, x * x, x * y, y * y, x * z, y * z, z * z};
+        auto& col = column[static_cast<std::size_t>(c)];
+        for (int k = 0; k < K; ++k) col[k] += sign * m[k];
+      }
+    };
+    for (int r = std::max(0, r_begin - half); r < std::min(R, r_begin + half); ++r) addRow(r, 1.0);
+    for (int r = r_begin; r < r_end; ++r) {
+      if (r + half < R) addRow(r + half, 1.0);
+      if (r - half - 1 >= 0 && r - half - 1 >= r_begin - half) addRow(r - half - 1, -1.0);
+      const unsigned char* g_row = s.gated.data() + static_cast<std::size_t>(r) * C;
+      std::array<double, K> m{};
+      for (int c = 0; c < std::min(C, half); ++c)
+        for (int k = 0; k < K; ++k) m[k] += column[static_cast<std::size_t>(c)][k];
+      for (int c = 0; c < C; ++c) {
+        if (c + half < C)
+          for (int k = 0; k < K; ++k) m[k] += column[static_cast<std::size_t>(c + half)][k];
+        if (c - half - 1 >= 0)
+          for (int k = 0; k < K; ++k) m[k] -= column[static_cast<std::size_t>(c - half - 1)][k];
+        if (!g_row[c]) continue;
+        const double n = std::round(m[0]);
+        if (n < 6) continue;
+        // Multiplications by reciprocals: divisions dominated this loop.
+        const double inv_n = 1.0 / n;
+        const double mx = m[1] * inv_n, my = m[2] * inv_n, mz = m[3] * inv_n;
+        const double cxx = m[4] * inv_n - mx * mx, cxy = m[5] * inv_n - mx * my, cyy = m[6] * inv_n - my * my;
+        const double cxz = m[7] * inv_n - mx * mz, cyz = m[8] * inv_n - my * mz, czz = m[9] * inv_n - mz * mz;
+        const double det = cxx * cyy - cxy * cxy;
+        if (!(det > 1e-6 * (cxx + cyy) * (cxx + cyy)) || cxx < 0.2 || cyy < 0.2) continue;  // window spans ~one line
+        const double inv_det = 1.0 / det;
+        const double ga = (cyy * cxz - cxy * cyz) * inv_det, gb = (cxx * cyz - cxy * cxz) * inv_det;
+        const double var = std::max(0.0, czz - ga * cxz - gb * cyz);
+        const double sx = ga * inv_res, sy = gb * inv_res;
+        const double inv_norm = 1.0 / std::sqrt(1.0 + sx * sx + sy * sy);
+        const std::size_t i = static_cast<std::size_t>(r) * C + c;
+        s.slope_x.data()[i] = static_cast<float>(sx);
+        s.slope_y.data()[i] = static_cast<float>(sy);
+        s.normal_x.data()[i] = static_cast<float>(-sx * inv_norm);
+        s.normal_y.data()[i] = static_cast<float>(-sy * inv_norm);
+        s.normal_z.data()[i] = static_cast<float>(inv_norm);
+        const double residual = std::sqrt(var) * inv_norm;  // vertical RMS -> distance to the plane
+        s.residual_m.data()[i] = static_cast<float>(residual);
+        if (residual <= config.max_fit_residual_m && inv_norm >= cos_max_slope) s.planar.data()[i] = 1;
+      }
     }
-  };
-  for (int r = 0; r < std::min(R, half); ++r) addRow(r, 1.0);
-  for (int r = 0; r < R; ++r) {
-    if (r + half < R) addRow(r + half, 1.0);
-    if (r - half - 1 >= 0) addRow(r - half - 1, -1.0);
-    std::array<double, K> m{};
-    for (int c = 0; c < std::min(C, half); ++c)
-      for (int k = 0; k < K; ++k) m[k] += column[static_cast<std::size_t>(c)][k];
-    for (int c = 0; c < C; ++c) {
-      if (c + half < C)
-        for (int k = 0; k < K; ++k) m[k] += column[static_cast<std::size_t>(c + half)][k];
-      if (c - half - 1 >= 0)
-        for (int k = 0; k < K; ++k) m[k] -= column[static_cast<std::size_t>(c - half - 1)][k];
-      if (!s.gated(r, c)) continue;
-      const double n = std::round(m[0]);
-      if (n < 6) continue;
-      const double mx = m[1] / n, my = m[2] / n, mz = m[3] / n;
-      const double cxx = m[4] / n - mx * mx, cxy = m[5] / n - mx * my, cyy = m[6] / n - my * my;
-      const double cxz = m[7] / n - mx * mz, cyz = m[8] / n - my * mz, czz = m[9] / n - mz * mz;
-      const double det = cxx * cyy - cxy * cxy;
-      if (!(det > 1e-6 * (cxx + cyy) * (cxx + cyy)) || cxx < 0.2 || cyy < 0.2) continue;  // window spans ~one line
-      const double ga = (cyy * cxz - cxy * cyz) / det, gb = (cxx * cyz - cxy * cxz) / det;
-      const double var = std::max(0.0, czz - ga * cxz - gb * cyz);
-      const double sx = ga / res, sy = gb / res;
-      const double norm = std::sqrt(1.0 + sx * sx + sy * sy);
-      s.slope_x(r, c) = static_cast<float>(sx);
-      s.slope_y(r, c) = static_cast<float>(sy);
-      s.normal_x(r, c) = static_cast<float>(-sx / norm);
-      s.normal_y(r, c) = static_cast<float>(-sy / norm);
-      s.normal_z(r, c) = static_cast<float>(1.0 / norm);
-      const double residual = std::sqrt(var) / norm;  // vertical RMS -> distance to the plane
-      s.residual_m(r, c) = static_cast<float>(residual);
-      if (residual <= config.max_fit_residual_m && 1.0 / norm >= cos_max_slope) s.planar(r, c) = 1;
-    }
-  }
+  });
   return s;
 }
+
+namespace {
+
+/// Regions of one segment (steps 5-6), ids left to the caller.
+std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const TerrainConfig& config,
+                                       const ConvexPolygon2& patch, RegionShape shape) {
+  std::vector<SafeRegion> regions;
+  const CellMask mask = CellMask::fromCells(map.geometry, seg.cells);
+  const double h = config.course_heading_rad, w = config.yaw_half_range_rad;
+  seg.dominant_direction_rad = dominantDirection(mask, h);
+  std::vector<std::array<double, 2>> intervals = {{h - w, h + w}};
+  if (std::abs(seg.dominant_direction_rad - h) > config.yaw_merge_rad)
+    intervals.push_back({seg.dominant_direction_rad - w, seg.dominant_direction_rad + w});
+
+  std::vector<ConvexPolygon2> polygons;
+  if (shape == RegionShape::ConvexHull) {
+    polygons.push_back(convexHullRegion(mask));
+  } else {
+    InnerRegionOptions opt;
+    opt.max_regions = config.max_regions_per_segment;
+    opt.min_new_coverage = config.min_new_coverage;
+    const double dir = seg.dominant_direction_rad;
+    opt.direction_rad = std::abs(std::remainder(dir, kPi / 2)) < 1e-9 ? 0.0 : dir;
+    opt.foot_half_extents = Eigen::Vector2d::Zero();
+    for (const auto& iv : intervals)
+      opt.foot_half_extents = opt.foot_half_extents.cwiseMax(sweptFootExtents(patch, opt.direction_rad, iv[0], iv[1]));
+    polygons = innerConvexRegions(mask, opt);
+  }
+  const double res = map.geometry.resolution_m;
+  for (const ConvexPolygon2& poly : polygons) {
+    if (poly.empty() || poly.area() < config.min_region_area_m2) continue;
+    // Mean observation count of the segment's cells whose centres the polygon contains (only
+    // the cells of the mask inside the polygon's bounding box are visited).
+    double obs = 0.0;
+    int n_obs = 0;
+    if (map.observations.size() != 0) {
+      const Halfspaces2 poly_h = poly.halfspaces();
+      Eigen::Vector2d lo = poly.vertices().front(), hi = lo;
+      for (const auto& v : poly.vertices()) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+      const Eigen::Vector2d corner = mask.cellCorner(0, 0);
+      const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - corner.x()) / res)) - 1);
+      const int c1 = std::min(mask.cols - 1, static_cast<int>(std::ceil((hi.x() - corner.x()) / res)) + 1);
+      const int r0 = std::max(0, static_cast<int>(std::floor((lo.y() - corner.y()) / res)) - 1);
+      const int r1 = std::min(mask.rows - 1, static_cast<int>(std::ceil((hi.y() - corner.y()) / res)) + 1);
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c) {
+          if (!mask.at(r, c)) continue;
+          const int gr = mask.row0 + r, gc = mask.col0 + c;
+          if (poly_h.contains(map.geometry.cellCenter(gr, gc), 1e-12)) {
+            obs += map.observations(gr, gc);
+            ++n_obs;
+          }
+        }
+    }
+    for (const auto& iv : intervals) {
+      const FootHalfspaces fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
+      const ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (iv[0] + iv[1]));
+      if (centres.empty()) continue;  // the region is smaller than a foot
+      SafeRegion region;
+      region.plane = seg.fit.plane;
+      region.polygon = poly;
+      region.A = fh.A;
+      region.b = fh.b;
+      region.yaw_min_rad = iv[0];
+      region.yaw_max_rad = iv[1];
+      region.area_m2 = poly.area();
+      region.mean_observations = n_obs > 0 ? obs / n_obs : seg.mean_observations;
+      regions.push_back(std::move(region));
+    }
+  }
+  return regions;
+}
+
+}  // namespace
 
 SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& config, const FootConfig& foot, RegionShape shape) {
   config.validate();
@@ -176,94 +321,151 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   }
   map.validate();
   const int R = map.geometry.rows, C = map.geometry.cols;
+  const std::size_t N = static_cast<std::size_t>(R) * static_cast<std::size_t>(C);
+  if (N >= static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    fail(ErrorCategory::Input, "heightmap of {} x {} cells is too large to segment", R, C);
   const double res = map.geometry.resolution_m, cell_area = res * res;
+  using Clock = std::chrono::steady_clock;
+
+  const auto t_start = Clock::now();
+  auto t_last = t_start;
+  auto lap = [&t_last](double& into) {
+    const auto now = Clock::now();
+    into = std::chrono::duration<double, std::milli>(now - t_last).count();
+    t_last = now;
+  };
   out.labels = GridCountLayer::Constant(R, C, -1);
   out.surface = analyzeSurface(map, config);
+  lap(out.timings.surface_ms);
   const SurfaceAnalysis& s = out.surface;
-  if (s.gated.cast<int>().sum() == 0) {
+  if (s.gated.size() == 0 || s.gated.maxCoeff() == 0) {
     log().warn("segmentation: no cell of the {} x {} heightmap is known and well observed; no regions", R, C);
     return out;
   }
 
-  // 3a. Connected components of planar cells with similar normals and continuous heights.
-  GridCountLayer& label = out.labels;
+  // Flat row-major views of the layers (cell index i = r * C + c).
+  int* label = out.labels.data();
+  const unsigned char* planar = s.planar.data();
+  const unsigned char* gated = s.gated.data();
+  const float* height = map.height.data();
+  const float *nx = s.normal_x.data(), *ny = s.normal_y.data(), *nz = s.normal_z.data();
+  const float *slope_x = s.slope_x.data(), *slope_y = s.slope_y.data();
+  const std::array<int, 4> dr = {-1, 1, 0, 0}, dc = {0, 0, -1, 1};
+  // Height continuity between neighbours i -> j (offset dr, dc): the step minus what the slope
+  // (sx, sy) at i predicts.
+  auto continuous = [&](double sx, double sy, std::size_t i, std::size_t j, int d_r, int d_c) {
+    const double predicted = sx * d_c * res + sy * d_r * res;
+    return std::abs(static_cast<double>(height[j]) - height[i] - predicted) <= config.max_height_step_m;
+  };
+
+  // 3a. Connected components of planar cells with similar normals and continuous heights,
+  // breadth first. All components share one array: component k is order[begin[k], begin[k+1]).
   const double cos_normal = std::cos(degToRad(config.max_normal_difference_deg));
-  std::vector<std::vector<Eigen::Vector2i>> clusters;
-  std::deque<Eigen::Vector2i> queue;
-  for (int r = 0; r < R; ++r)
-    for (int c = 0; c < C; ++c) {
-      if (!s.planar(r, c) || label(r, c) >= 0) continue;
-      const int id = static_cast<int>(clusters.size());
-      clusters.emplace_back();
-      label(r, c) = id;
-      queue.push_back({r, c});
-      // Normals are compared with the cluster's mean normal, not the neighbour's, so that the
-      // gradual normals of windows straddling a kink (flat block next to a tilted one) do not
-      // chain the two faces into one cluster.
-      Eigen::Vector3d normal_sum = Eigen::Vector3d::Zero();
-      while (!queue.empty()) {
-        const Eigen::Vector2i p = queue.front();
-        queue.pop_front();
-        clusters.back().push_back(p);
-        normal_sum += Eigen::Vector3d(s.normal_x(p.x(), p.y()), s.normal_y(p.x(), p.y()), s.normal_z(p.x(), p.y()));
-        const Eigen::Vector3d mean_normal = normal_sum.normalized();
-        for (const auto& d : kNeighbours4) {
-          const int rr = p.x() + d[0], cc = p.y() + d[1];
-          if (rr < 0 || cc < 0 || rr >= R || cc >= C || !s.planar(rr, cc) || label(rr, cc) >= 0) continue;
-          const Eigen::Vector3d nj(s.normal_x(rr, cc), s.normal_y(rr, cc), s.normal_z(rr, cc));
-          if (mean_normal.dot(nj) < cos_normal) continue;
-          if (!continuous(map, s.slope_x(p.x(), p.y()), s.slope_y(p.x(), p.y()), p.x(), p.y(), rr, cc, config.max_height_step_m)) continue;
-          label(rr, cc) = id;
-          queue.push_back({rr, cc});
-        }
+  std::vector<int> order(N);
+  std::vector<std::size_t> begin;
+  std::size_t tail = 0;
+  for (std::size_t start = 0; start < N; ++start) {
+    if (!planar[start] || label[start] >= 0) continue;
+    const int id = static_cast<int>(begin.size());
+    begin.push_back(tail);
+    label[start] = id;
+    order[tail++] = static_cast<int>(start);
+    // Normals are compared with the cluster's mean normal, not the neighbour's, so that the
+    // gradual normals of windows straddling a kink (flat block next to a tilted one) do not
+    // chain the two faces into one cluster.
+    double sum_x = 0.0, sum_y = 0.0, sum_z = 0.0;
+    for (std::size_t head = begin.back(); head < tail; ++head) {
+      const int cell = order[head];
+      const int r = cell / C, c = cell - r * C;  // 32-bit division (64-bit is several times slower)
+      const auto p = static_cast<std::size_t>(cell);
+      sum_x += nx[p];
+      sum_y += ny[p];
+      sum_z += nz[p];
+      // mean . n_q >= cos  <=>  sum . n_q >= cos |sum| (no normalisation per cell)
+      const double threshold = cos_normal * std::sqrt(sum_x * sum_x + sum_y * sum_y + sum_z * sum_z);
+      for (int d = 0; d < 4; ++d) {
+        const int rr = r + dr[d], cc = c + dc[d];
+        if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+        const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+        if (!planar[q] || label[q] >= 0) continue;
+        if (sum_x * nx[q] + sum_y * ny[q] + sum_z * nz[q] < threshold) continue;
+        if (!continuous(slope_x[p], slope_y[p], p, q, dr[d], dc[d])) continue;
+        label[q] = id;
+        order[tail++] = static_cast<int>(q);
       }
     }
+  }
+  const std::size_t clusters = begin.size();
+  begin.push_back(tail);
 
   // 3b. Core planes; tiny clusters (noise) are released before growing.
   const std::size_t min_core_cells = std::max<std::size_t>(6, static_cast<std::size_t>(0.25 * config.min_segment_area_m2 / cell_area));
-  std::vector<Plane> core_plane(clusters.size());
-  std::vector<bool> alive(clusters.size(), false);
-  for (std::size_t k = 0; k < clusters.size(); ++k) {
-    if (clusters[k].size() >= min_core_cells) {
-      const auto fit = fitCells(map, clusters[k]);
-      alive[k] = fit && fit->plane.normal.z() > 1e-3;
-      if (alive[k]) core_plane[k] = fit->plane;
+  std::vector<Plane> core_plane(clusters);
+  std::vector<char> alive(clusters, 0);
+  parallelFor(static_cast<int>(clusters), config.threads, [&](int k) {
+    const std::size_t b = begin[static_cast<std::size_t>(k)], e = begin[static_cast<std::size_t>(k) + 1];
+    if (e - b < min_core_cells) return;
+    const auto fit = fitCells(map, e - b, [&](const auto& f) {
+      for (std::size_t i = b; i < e; ++i) f(order[i] / C, order[i] % C);
+    });
+    if (fit && fit->plane.normal.z() > 1e-3) {
+      alive[static_cast<std::size_t>(k)] = 1;
+      core_plane[static_cast<std::size_t>(k)] = fit->plane;
     }
+  });
+  for (std::size_t k = 0; k < clusters; ++k)
     if (!alive[k])
-      for (const auto& p : clusters[k]) label(p.x(), p.y()) = -1;
-  }
+      for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) label[order[i]] = -1;
 
   // 3c. Grow every segment at once (breadth first, so contested cells go to the nearer one) over
   // gated cells that lie on its plane: the edge cells whose local windows straddle a step.
-  for (std::size_t k = 0; k < clusters.size(); ++k)
-    if (alive[k])
-      for (const auto& p : clusters[k]) queue.push_back(p);
-  while (!queue.empty()) {
-    const Eigen::Vector2i p = queue.front();
-    queue.pop_front();
-    const int id = label(p.x(), p.y());
+  std::vector<int> grow;
+  grow.reserve(tail + tail / 4);
+  for (std::size_t k = 0; k < clusters; ++k)
+    if (alive[k]) grow.insert(grow.end(), order.begin() + static_cast<std::ptrdiff_t>(begin[k]), order.begin() + static_cast<std::ptrdiff_t>(begin[k + 1]));
+  const std::size_t core_cells = grow.size();
+  const Eigen::Vector2d origin = map.geometry.origin;
+  for (std::size_t head = 0; head < grow.size(); ++head) {
+    const int cell = grow[head];
+    const int r = cell / C, c = cell - r * C;
+    const auto p = static_cast<std::size_t>(cell);
+    const int id = label[p];
     const Plane& plane = core_plane[static_cast<std::size_t>(id)];
     const double sx = -plane.normal.x() / plane.normal.z(), sy = -plane.normal.y() / plane.normal.z();
-    for (const auto& d : kNeighbours4) {
-      const int rr = p.x() + d[0], cc = p.y() + d[1];
-      if (rr < 0 || cc < 0 || rr >= R || cc >= C || !s.gated(rr, cc) || label(rr, cc) >= 0) continue;
-      const Eigen::Vector3d q = cellPoint(map, rr, cc);
-      const double dz = q.z() - *plane.heightAt(q.x(), q.y());
+    for (int d = 0; d < 4; ++d) {
+      const int rr = r + dr[d], cc = c + dc[d];
+      if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+      const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+      if (!gated[q] || label[q] >= 0) continue;
+      const double x = origin.x() + (cc + 0.5) * res, y = origin.y() + (rr + 0.5) * res;
+      const double dz = height[q] - (plane.offset - plane.normal.x() * x - plane.normal.y() * y) / plane.normal.z();
       if (std::abs(dz) > config.grow_tolerance_m + 2.0 * cellSigma(map, rr, cc)) continue;
-      if (!continuous(map, sx, sy, p.x(), p.y(), rr, cc, config.max_height_step_m)) continue;
-      label(rr, cc) = id;
-      clusters[static_cast<std::size_t>(id)].push_back({rr, cc});
-      queue.push_back({rr, cc});
+      if (!continuous(sx, sy, p, q, dr[d], dc[d])) continue;
+      label[q] = id;
+      grow.push_back(static_cast<int>(q));
     }
   }
+  lap(out.timings.cluster_ms);
 
-  // 4. Segment planes with residual and slope checks, floor removal, size filter.
-  std::vector<Segment> segments;
-  const double cos_max_slope = std::cos(degToRad(config.max_slope_deg));
-  for (std::size_t k = 0; k < clusters.size(); ++k) {
+  // 4. Segment planes with residual and slope checks, floor removal, size filter. A segment's
+  // cells: its core in breadth-first order, then the cells it grew over in growth order.
+  std::vector<std::size_t> grown_count(clusters, 0);
+  for (std::size_t i = core_cells; i < grow.size(); ++i) ++grown_count[static_cast<std::size_t>(label[grow[i]])];
+  std::vector<std::optional<Segment>> candidates(clusters);
+  for (std::size_t k = 0; k < clusters; ++k) {
     if (!alive[k]) continue;
-    Segment seg;
-    seg.cells = std::move(clusters[k]);
+    candidates[k].emplace();
+    auto& cells = candidates[k]->cells;
+    cells.reserve(begin[k + 1] - begin[k] + grown_count[k]);
+    for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) cells.emplace_back(order[i] / C, order[i] % C);
+  }
+  for (std::size_t i = core_cells; i < grow.size(); ++i)
+    candidates[static_cast<std::size_t>(label[grow[i]])]->cells.emplace_back(grow[i] / C, grow[i] % C);
+  const double cos_max_slope = std::cos(degToRad(config.max_slope_deg));
+  parallelFor(static_cast<int>(clusters), config.threads, [&](int k) {
+    auto& slot = candidates[static_cast<std::size_t>(k)];
+    if (!slot) return;
+    Segment& seg = *slot;
     seg.area_m2 = static_cast<double>(seg.cells.size()) * cell_area;
     bool keep = seg.area_m2 >= config.min_segment_area_m2;
     if (keep) {
@@ -272,87 +474,54 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
         for (const auto& p : seg.cells) obs += map.observations(p.x(), p.y());
       seg.mean_observations = obs / static_cast<double>(seg.cells.size());
       const auto fit = fitCells(map, seg.cells);
-      if (!fit) continue;
-      seg.fit = *fit;
-      keep = seg.fit.rms_residual_m <= config.max_fit_residual_m && seg.fit.plane.normal.z() >= cos_max_slope;
-      if (!keep)
-        log().debug("segmentation: dropped a segment of {} cells (plane RMS {:.4f} m, tilt {:.1f} deg)", seg.cells.size(),
-                    seg.fit.rms_residual_m, radToDeg(seg.fit.plane.tiltRad()));
+      keep = fit.has_value();
+      if (keep) {
+        seg.fit = *fit;
+        keep = seg.fit.rms_residual_m <= config.max_fit_residual_m && seg.fit.plane.normal.z() >= cos_max_slope;
+      }
     }
-    if (keep) segments.push_back(std::move(seg));
-  }
-  if (config.remove_ground) {
-    // The floor is known in the humanoid frame (the robot stands on it): drop near-horizontal
-    // segments at its level, as the paper did before fitting regions.
-    std::erase_if(segments, [&](const Segment& seg) {
+    if (keep && config.remove_ground) {
+      // The floor is known in the humanoid frame (the robot stands on it): drop near-horizontal
+      // segments at its level, as the paper did before fitting regions.
       double mean_z = 0.0;
       for (const auto& p : seg.cells) mean_z += map.height(p.x(), p.y());
       mean_z /= static_cast<double>(seg.cells.size());
-      return std::abs(mean_z - config.ground_height_m) <= config.ground_tolerance_m && seg.fit.plane.tiltRad() <= degToRad(5.0);
-    });
-  }
-  label.setConstant(-1);
+      if (std::abs(mean_z - config.ground_height_m) <= config.ground_tolerance_m && seg.fit.plane.tiltRad() <= degToRad(5.0))
+        keep = false;
+    }
+    if (!keep) slot.reset();
+  });
+  std::vector<Segment> segments;
+  for (auto& slot : candidates)
+    if (slot) segments.push_back(std::move(*slot));
+  std::fill(label, label + N, -1);
   for (std::size_t k = 0; k < segments.size(); ++k) {
     segments[k].id = static_cast<int>(k);
-    for (const auto& p : segments[k].cells) label(p.x(), p.y()) = static_cast<int>(k);
+    for (const auto& p : segments[k].cells) label[static_cast<std::size_t>(p.x()) * C + p.y()] = static_cast<int>(k);
   }
+  lap(out.timings.segments_ms);
 
-  // 5-6. Convex regions per segment, foot shrinkage per yaw interval.
+  // 5-6. Convex regions per segment, foot shrinkage per yaw interval; segments in parallel,
+  // largest first so the threads finish together, results in segment order.
   const ConvexPolygon2 patch = contactPatch(foot);
-  const double h = config.course_heading_rad, w = config.yaw_half_range_rad;
-  for (std::size_t k = 0; k < segments.size(); ++k) {
-    Segment& seg = segments[k];
-    const CellMask mask = CellMask::fromCells(map.geometry, seg.cells);
-    seg.dominant_direction_rad = dominantDirection(mask, h);
-    std::vector<std::array<double, 2>> intervals = {{h - w, h + w}};
-    if (std::abs(seg.dominant_direction_rad - h) > config.yaw_merge_rad)
-      intervals.push_back({seg.dominant_direction_rad - w, seg.dominant_direction_rad + w});
-
-    std::vector<ConvexPolygon2> polygons;
-    if (shape == RegionShape::ConvexHull) {
-      polygons.push_back(convexHullRegion(mask));
-    } else {
-      InnerRegionOptions opt;
-      opt.max_regions = config.max_regions_per_segment;
-      opt.min_new_coverage = config.min_new_coverage;
-      const double dir = seg.dominant_direction_rad;
-      opt.direction_rad = std::abs(std::remainder(dir, kPi / 2)) < 1e-9 ? 0.0 : dir;
-      opt.foot_half_extents = Eigen::Vector2d::Zero();
-      for (const auto& iv : intervals)
-        opt.foot_half_extents = opt.foot_half_extents.cwiseMax(sweptFootExtents(patch, opt.direction_rad, iv[0], iv[1]));
-      polygons = innerConvexRegions(mask, opt);
+  std::vector<std::vector<SafeRegion>> per_segment(segments.size());
+  std::vector<int> by_size(segments.size());
+  for (std::size_t k = 0; k < segments.size(); ++k) by_size[k] = static_cast<int>(k);
+  std::stable_sort(by_size.begin(), by_size.end(),
+                   [&](int a, int b) { return segments[static_cast<std::size_t>(a)].cells.size() > segments[static_cast<std::size_t>(b)].cells.size(); });
+  parallelFor(static_cast<int>(segments.size()), config.threads, [&](int n) {
+    const auto k = static_cast<std::size_t>(by_size[static_cast<std::size_t>(n)]);
+    per_segment[k] = segmentRegions(map, segments[k], config, patch, shape);
+  });
+  for (std::size_t k = 0; k < segments.size(); ++k)
+    for (SafeRegion& region : per_segment[k]) {
+      region.id = static_cast<int>(out.regions.regions.size());
+      out.regions.regions.push_back(std::move(region));
+      out.region_segment.push_back(static_cast<int>(k));
     }
-    for (const ConvexPolygon2& poly : polygons) {
-      if (poly.empty() || poly.area() < config.min_region_area_m2) continue;
-      double obs = 0.0;
-      int n_obs = 0;
-      const Halfspaces2 poly_h = poly.halfspaces();
-      if (map.observations.size() != 0)
-        for (const auto& p : seg.cells)
-          if (poly_h.contains(map.geometry.cellCenter(p.x(), p.y()), 1e-12)) {
-            obs += map.observations(p.x(), p.y());
-            ++n_obs;
-          }
-      for (const auto& iv : intervals) {
-        const FootHalfspaces fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
-        const ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (iv[0] + iv[1]));
-        if (centres.empty()) continue;  // the region is smaller than a foot
-        SafeRegion region;
-        region.id = static_cast<int>(out.regions.regions.size());
-        region.plane = seg.fit.plane;
-        region.polygon = poly;
-        region.A = fh.A;
-        region.b = fh.b;
-        region.yaw_min_rad = iv[0];
-        region.yaw_max_rad = iv[1];
-        region.area_m2 = poly.area();
-        region.mean_observations = n_obs > 0 ? obs / n_obs : seg.mean_observations;
-        out.regions.regions.push_back(std::move(region));
-        out.region_segment.push_back(static_cast<int>(k));
-      }
-    }
-  }
   out.segments = std::move(segments);
+  lap(out.timings.regions_ms);
+  out.timings.total_ms = std::chrono::duration<double, std::milli>(t_last - t_start).count();
   if (out.regions.regions.empty()) log().warn("segmentation: no steppable region found in the {} x {} heightmap", R, C);
   return out;
 }

@@ -31,6 +31,8 @@ struct TerrainConfig {
   double course_heading_rad = 0.0;     ///< walking direction; every region also gets heading +- half range
   double yaw_merge_rad = 0.02;         ///< dominant direction this close to the heading: one interval only
 
+  int threads = 2;  ///< worker threads (row bands of the surface analysis, segments); results do not depend on it
+
   void visitFields(ConfigVisitor& v);
   void validate() const;
 };

@@ -33,7 +33,7 @@ struct CellMask {
   /// xy of the min corner of mask cell (r, c).
   Eigen::Vector2d cellCorner(int r, int c) const;
   int count() const;
-  /// Corner points of every inside cell (the cell union's hull equals their hull).
+  /// Outer corners of each row's first and last inside cell (the cell union's hull equals their hull).
   std::vector<Eigen::Vector2d> cornerPoints() const;
 };
 

@@ -48,12 +48,22 @@ enum class RegionShape {
   ConvexHull,  ///< one convex hull per segment, as in the paper's code lineage (baseline)
 };
 
+/// Wall time of the pipeline's stages (for profiling the per-footstep replan).
+struct SegmentationTimings {
+  double surface_ms = 0.0;   ///< gating and local plane fits (steps 1-2)
+  double cluster_ms = 0.0;   ///< clustering and growth (step 3)
+  double segments_ms = 0.0;  ///< segment planes, floor removal (step 4)
+  double regions_ms = 0.0;   ///< convex regions and foot shrinkage (steps 5-6)
+  double total_ms = 0.0;
+};
+
 struct SegmentationResult {
   RegionSet regions;
   std::vector<Segment> segments;
   std::vector<int> region_segment;  ///< segment index of each region
   GridCountLayer labels;            ///< segment index per cell, -1 = none
   SurfaceAnalysis surface;
+  SegmentationTimings timings;
 };
 
 /// The whole pipeline. An empty, all-unknown or too small map gives an empty region set (with a
