@@ -18,6 +18,21 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Dense rows of one shared row set in the layout of a subproblem.
+struct RowBlock {
+  Eigen::MatrixXd Aeq, Ain;
+  Eigen::VectorXd beq, bin;
+};
+
+RowBlock toBlock(const Layout& L, const std::vector<StepRow>& rows) {
+  RowSet rs;
+  rs.cols = L.size();
+  rs.add(L, rows);
+  RowBlock b;
+  rs.toMatrices(b.Aeq, b.beq, b.Ain, b.bin);
+  return b;
+}
+
 // Everything about the n-step subproblem that is shared by its nodes.
 struct Subproblem {
   int n = 0;
@@ -27,6 +42,23 @@ struct Subproblem {
   Eigen::MatrixXd Aeq_static, Ain_static;
   Eigen::VectorXd beq_static, bin_static;
   std::vector<std::vector<int>> allowed;  ///< per step (0-based)
+  /// Region, region-hull and segment rows built once per key {kind, k, ...} and reused by nodes.
+  std::map<std::vector<int>, RowBlock> blocks;
+
+  const RowBlock& block(const Formulation& f, std::vector<int> key) {
+    auto it = blocks.find(key);
+    if (it != blocks.end()) return it->second;
+    const int k = key[1];
+    std::vector<StepRow> rows;
+    if (key[0] == 0) {
+      rows = regionRows(f, k, key[2]);
+    } else if (key[0] == 1) {
+      rows = regionHullRows(f, k, std::vector<int>(key.begin() + 2, key.end()));
+    } else {
+      rows = segmentHullRows(f, k, key[2], key[3]);
+    }
+    return blocks.emplace(std::move(key), toBlock(L, rows)).first->second;
+  }
 };
 
 struct Node {
@@ -210,37 +242,52 @@ class Search {
                                                           const std::vector<std::pair<int, int>>& seg, bool count = true) {
     const auto allowed = nodeAllowed(s, region);
     if (!allowed) return std::nullopt;
-    RowSet rows;
-    rows.cols = s.L.size();
+    Subproblem& sub = subs_[static_cast<std::size_t>(s.n - 1)];
+    parts_.clear();
     for (int k = 1; k <= s.n; ++k) {
       const int r = region[static_cast<std::size_t>(k - 1)];
-      if (r >= 0)
-        addRegionRows(f_, s.L, k, r, rows);
-      else
-        addRegionHullRows(f_, s.L, k, (*allowed)[static_cast<std::size_t>(k - 1)], rows);
-      if (k < s.n) addSegmentRows(f_, s.L, k, seg[static_cast<std::size_t>(k - 1)].first, seg[static_cast<std::size_t>(k - 1)].second, rows);
+      if (r >= 0) {
+        parts_.push_back(&sub.block(f_, {0, k, r}));
+      } else {
+        std::vector<int> key{1, k};
+        const auto& a = (*allowed)[static_cast<std::size_t>(k - 1)];
+        key.insert(key.end(), a.begin(), a.end());
+        parts_.push_back(&sub.block(f_, std::move(key)));
+      }
+      if (k < s.n) {
+        const auto [lo, hi] = seg[static_cast<std::size_t>(k - 1)];
+        parts_.push_back(&sub.block(f_, {2, k, lo, hi}));
+      }
     }
-    const int se = static_cast<int>(s.Aeq_static.rows()), si = static_cast<int>(s.Ain_static.rows());
-    const int ne = static_cast<int>(rows.eq_rows.size()), ni = static_cast<int>(rows.in_rows.size());
-    Eigen::MatrixXd Aeq(se + ne, s.L.size()), Ain(si + ni, s.L.size());
-    Eigen::VectorXd beq(se + ne), bin(si + ni);
-    Aeq.topRows(se) = s.Aeq_static;
-    beq.head(se) = s.beq_static;
-    Ain.topRows(si) = s.Ain_static;
-    bin.head(si) = s.bin_static;
-    for (int i = 0; i < ne; ++i) {
-      Aeq.row(se + i) = rows.eq_rows[static_cast<std::size_t>(i)].transpose();
-      beq(se + i) = rows.eq_rhs[static_cast<std::size_t>(i)];
+    const int cols = s.L.size();
+    int ne = static_cast<int>(s.Aeq_static.rows()), ni = static_cast<int>(s.Ain_static.rows());
+    for (const RowBlock* b : parts_) {
+      ne += static_cast<int>(b->Aeq.rows());
+      ni += static_cast<int>(b->Ain.rows());
     }
-    for (int i = 0; i < ni; ++i) {
-      Ain.row(si + i) = rows.in_rows[static_cast<std::size_t>(i)].transpose();
-      bin(si + i) = rows.in_rhs[static_cast<std::size_t>(i)];
+    if (Aeq_.rows() < ne || Aeq_.cols() != cols) Aeq_.resize(std::max<Eigen::Index>(ne, Aeq_.rows()), cols);
+    if (Ain_.rows() < ni || Ain_.cols() != cols) Ain_.resize(std::max<Eigen::Index>(ni, Ain_.rows()), cols);
+    if (beq_.size() < ne) beq_.resize(ne);
+    if (bin_.size() < ni) bin_.resize(ni);
+    int ie = static_cast<int>(s.Aeq_static.rows()), ii = static_cast<int>(s.Ain_static.rows());
+    Aeq_.topRows(ie) = s.Aeq_static;
+    beq_.head(ie) = s.beq_static;
+    Ain_.topRows(ii) = s.Ain_static;
+    bin_.head(ii) = s.bin_static;
+    for (const RowBlock* b : parts_) {
+      const auto be = b->Aeq.rows(), bi = b->Ain.rows();
+      Aeq_.middleRows(ie, be) = b->Aeq;
+      beq_.segment(ie, be) = b->beq;
+      Ain_.middleRows(ii, bi) = b->Ain;
+      bin_.segment(ii, bi) = b->bin;
+      ie += static_cast<int>(be);
+      ii += static_cast<int>(bi);
     }
     QpOptions opt;
     opt.cutoff = cutoff() - s.objective.constant;
     opt.feasibility_tol = 1e-9;
     if (count) ++nodes_;
-    const QpResult qp = solveQp(s.factor, s.objective.g, Aeq, beq, Ain, bin, opt);
+    const QpResult qp = solveQp(s.factor, s.objective.g, Aeq_.topRows(ne), beq_.head(ne), Ain_.topRows(ni), bin_.head(ni), opt);
     if (qp.status == QpStatus::IterationLimit) {
       lost_bound_ = std::min(lost_bound_, current_bound_);
       return std::nullopt;
@@ -396,6 +443,9 @@ class Search {
   const PlanningConfig& cfg_;
   std::chrono::steady_clock::time_point deadline_;
   std::vector<Subproblem> subs_;
+  std::vector<const RowBlock*> parts_;
+  Eigen::MatrixXd Aeq_, Ain_;  // constraint buffers of the node being solved (grown, never shrunk)
+  Eigen::VectorXd beq_, bin_;
   NodeOrder order_;
   std::priority_queue<std::shared_ptr<Node>, std::vector<std::shared_ptr<Node>>, NodeOrder> queue_{order_};
   std::set<std::vector<int>> tried_;

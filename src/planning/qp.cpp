@@ -46,7 +46,7 @@ struct GiState {
   bool add(Eigen::VectorXd& d) {
     for (int j = n - 1; j >= iq + 1; --j) {
       double cc = d(j - 1), ss = d(j);
-      const double h = std::hypot(cc, ss);
+      const double h = std::sqrt(cc * cc + ss * ss);  // rows are well scaled: no overflow guard needed
       if (h == 0.0) continue;
       d(j) = 0.0;
       ss /= h;
@@ -83,7 +83,7 @@ struct GiState {
     if (iq == 0) return;
     for (int j = qq; j < iq; ++j) {
       double cc = R(j, j), ss = R(j + 1, j);
-      const double h = std::hypot(cc, ss);
+      const double h = std::sqrt(cc * cc + ss * ss);  // rows are well scaled: no overflow guard needed
       if (h == 0.0) continue;
       cc /= h;
       ss /= h;
@@ -119,9 +119,9 @@ struct GiState {
 
 }  // namespace
 
-QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::MatrixXd& Aeq,
-                 const Eigen::VectorXd& beq, const Eigen::MatrixXd& Ain, const Eigen::VectorXd& bin,
-                 const QpOptions& options) {
+QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::Ref<const Eigen::MatrixXd>& Aeq,
+                 const Eigen::Ref<const Eigen::VectorXd>& beq, const Eigen::Ref<const Eigen::MatrixXd>& Ain,
+                 const Eigen::Ref<const Eigen::VectorXd>& bin, const QpOptions& options) {
   const int n = factor.size();
   const int me = static_cast<int>(Aeq.rows());
   const int mi = static_cast<int>(Ain.rows());

@@ -56,8 +56,8 @@ class QpFactor {
   Eigen::MatrixXd J_;
 };
 
-QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::MatrixXd& Aeq,
-                 const Eigen::VectorXd& beq, const Eigen::MatrixXd& Ain, const Eigen::VectorXd& bin,
-                 const QpOptions& options = {});
+QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::Ref<const Eigen::MatrixXd>& Aeq,
+                 const Eigen::Ref<const Eigen::VectorXd>& beq, const Eigen::Ref<const Eigen::MatrixXd>& Ain,
+                 const Eigen::Ref<const Eigen::VectorXd>& bin, const QpOptions& options = {});
 
 }  // namespace footfall::planning
