@@ -92,12 +92,25 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     double t = t0, prev_t = 0;
     float prev_sdf = 0;
     bool prev_valid = false, prev_tri = false;
+    // Blocks without data, and blocks holding free space only (no voxel with SDF <= 0), are
+    // crossed in one step. After free space the ray backs up two voxels before the next block
+    // and walks on voxel by voxel, so a zero crossing on the block boundary is not missed.
+    bool after_free = false;
+    double no_skip_until = -1;
     while (t <= t1) {
       const Eigen::Vector3d p = origin + t * dir;
       const Eigen::Vector3i g = volume.voxelIndexAt(p);
-      if (!volume.blockHasData(g)) {
+      const float block_min = volume.blockMinSdf(g);
+      if (block_min > 0 && (!std::isfinite(block_min) || t >= no_skip_until)) {
         prev_valid = false;
+        after_free = after_free || std::isfinite(block_min);
         t += blockExit(p, dir, block_len) + 0.25 * vs;
+        continue;
+      }
+      if (after_free) {
+        after_free = false;
+        no_skip_until = t + vs;
+        t = std::max(t0, t - 2 * vs);
         continue;
       }
       const Voxel* vox = volume.voxel(g);

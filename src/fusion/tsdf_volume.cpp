@@ -38,7 +38,7 @@ float lookupDepth(const ImageView<float>& depth, float u, float v, float dmin, f
 
 }  // namespace
 
-TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size_(config.voxel_size_m) {
+TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size_(config.voxel_size_m), inv_voxel_size_(1.0 / config.voxel_size_m) {
   config_.validate();
   for (int a = 0; a < 3; ++a) {
     const int voxels = static_cast<int>(std::ceil(config_.volume_size_m[a] / voxel_size_ - 1e-9));
@@ -47,6 +47,7 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   origin_block_.setZero();
   voxels_.assign(std::size_t(blockCount()) * kBlockVoxels, Voxel{});
   block_has_data_.assign(blockCount(), 0);
+  block_min_sdf_.assign(blockCount(), INFINITY);
   block_stamp_.assign(blockCount(), 0);
   active_.reserve(blockCount());
   pool_ = std::make_unique<WorkerPool>(config_.threads);
@@ -57,14 +58,11 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
 TsdfVolume::~TsdfVolume() = default;
 
 std::size_t TsdfVolume::memoryBytes() const {
-  return voxels_.size() * sizeof(Voxel) + block_has_data_.size() + block_stamp_.size() * sizeof(std::uint32_t) +
+  return voxels_.size() * sizeof(Voxel) + block_has_data_.size() + block_min_sdf_.size() * sizeof(float) +
+         block_stamp_.size() * sizeof(std::uint32_t) +
          active_.capacity() * sizeof(int);
 }
 
-int TsdfVolume::storageBlockOf(const Eigen::Vector3i& gb) const {
-  const int sx = floorMod(gb.x(), blocks_.x()), sy = floorMod(gb.y(), blocks_.y()), sz = floorMod(gb.z(), blocks_.z());
-  return (sz * blocks_.y() + sy) * blocks_.x() + sx;
-}
 
 Eigen::Vector3i TsdfVolume::globalBlockOfStorage(int s) const {
   const Eigen::Vector3i sb(s % blocks_.x(), (s / blocks_.x()) % blocks_.y(), s / (blocks_.x() * blocks_.y()));
@@ -77,6 +75,7 @@ void TsdfVolume::clearStorageBlock(int s) {
   if (!block_has_data_[s]) return;
   std::fill_n(voxels_.begin() + std::ptrdiff_t(s) * kBlockVoxels, kBlockVoxels, Voxel{});
   block_has_data_[s] = 0;
+  block_min_sdf_[s] = INFINITY;
 }
 
 void TsdfVolume::clear() {
@@ -107,34 +106,11 @@ void TsdfVolume::centreOn(const Eigen::Vector3d& c) {
   moveTo(origin);
 }
 
-bool TsdfVolume::containsVoxel(const Eigen::Vector3i& g) const {
-  for (int a = 0; a < 3; ++a) {
-    const int rel = g[a] - origin_block_[a] * kBlock;
-    if (rel < 0 || rel >= blocks_[a] * kBlock) return false;
-  }
-  return true;
-}
 
-const Voxel* TsdfVolume::voxel(const Eigen::Vector3i& g) const {
-  if (!containsVoxel(g)) return nullptr;
-  const Eigen::Vector3i gb(floorDiv(g.x(), kBlock), floorDiv(g.y(), kBlock), floorDiv(g.z(), kBlock));
-  const Eigen::Vector3i l = g - gb * kBlock;
-  return voxels_.data() + std::size_t(storageBlockOf(gb)) * kBlockVoxels + (l.z() * kBlock + l.y()) * kBlock + l.x();
-}
 
-Voxel* TsdfVolume::voxel(const Eigen::Vector3i& g) {
-  return const_cast<Voxel*>(static_cast<const TsdfVolume*>(this)->voxel(g));
-}
 
-Eigen::Vector3i TsdfVolume::voxelIndexAt(const Eigen::Vector3d& p) const {
-  return (p / voxel_size_).array().floor().cast<int>().matrix();
-}
 
-bool TsdfVolume::blockHasData(const Eigen::Vector3i& g) const {
-  if (!containsVoxel(g)) return false;
-  const Eigen::Vector3i gb(floorDiv(g.x(), kBlock), floorDiv(g.y(), kBlock), floorDiv(g.z(), kBlock));
-  return block_has_data_[storageBlockOf(gb)] != 0;
-}
+
 
 bool TsdfVolume::sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int min_observations, float& sdf,
                                  float* weight) const {
@@ -145,7 +121,7 @@ bool TsdfVolume::sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int
   const float min_q = min_weight * Voxel::kWeightScale;
   double acc = 0, wacc = 0;
   // Fast path: all eight neighbours in one block (7/8 of the lattice per axis).
-  const Eigen::Vector3i gb(floorDiv(i0.x(), kBlock), floorDiv(i0.y(), kBlock), floorDiv(i0.z(), kBlock));
+  const Eigen::Vector3i gb(i0.x() >> 3, i0.y() >> 3, i0.z() >> 3);  // floor division by kBlock = 8
   const Eigen::Vector3i l = i0 - gb * kBlock;
   if (l.x() < kBlock - 1 && l.y() < kBlock - 1 && l.z() < kBlock - 1) {
     bool inside = true;
@@ -330,6 +306,11 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
           }
         }
       block_has_data_[s] = any ? 1 : 0;
+      float min_sdf = INFINITY;
+      if (any)
+        for (int k = 0; k < kBlockVoxels; ++k)
+          if (block[k].weight_q > 0) min_sdf = std::min(min_sdf, block[k].sdf_m);
+      block_min_sdf_[s] = min_sdf;
     }
     worker_updates_[worker] = updated;
     worker_carved_[worker] = carved;

@@ -6,6 +6,7 @@
 // global lattice has its centre at ((i, j, k) + 0.5) * voxel_size in the tracking frame C:W,
 // whose z axis is up.
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -71,12 +72,23 @@ class TsdfVolume {
   IntegrationStats integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera);
 
   // --- access -------------------------------------------------------------------------------
-  bool containsVoxel(const Eigen::Vector3i& g) const;
+  bool containsVoxel(const Eigen::Vector3i& g) const {
+    const Eigen::Vector3i rel = g - origin_block_ * kBlock;
+    const Eigen::Vector3i n = blocks_ * kBlock;
+    return rel.x() >= 0 && rel.y() >= 0 && rel.z() >= 0 && rel.x() < n.x() && rel.y() < n.y() && rel.z() < n.z();
+  }
   /// Voxel of global lattice index g; nullptr outside the window.
-  const Voxel* voxel(const Eigen::Vector3i& g) const;
-  Voxel* voxel(const Eigen::Vector3i& g);
+  const Voxel* voxel(const Eigen::Vector3i& g) const {
+    if (!containsVoxel(g)) return nullptr;
+    const Eigen::Vector3i gb(g.x() >> 3, g.y() >> 3, g.z() >> 3);  // floor division by kBlock = 8
+    return voxels_.data() + std::size_t(storageBlockOf(gb)) * kBlockVoxels + ((g.z() & 7) * kBlock + (g.y() & 7)) * kBlock + (g.x() & 7);
+  }
+  Voxel* voxel(const Eigen::Vector3i& g) { return const_cast<Voxel*>(static_cast<const TsdfVolume*>(this)->voxel(g)); }
   /// Global index of the voxel whose cell contains p.
-  Eigen::Vector3i voxelIndexAt(const Eigen::Vector3d& p) const;
+  Eigen::Vector3i voxelIndexAt(const Eigen::Vector3d& p) const {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() * inv_voxel_size_)), static_cast<int>(std::floor(p.y() * inv_voxel_size_)),
+                           static_cast<int>(std::floor(p.z() * inv_voxel_size_)));
+  }
   Eigen::Vector3d voxelCentre(const Eigen::Vector3i& g) const { return (g.cast<double>().array() + 0.5).matrix() * voxel_size_; }
   /// Whether the voxel passes the output gates (weight >= min_weight, observations >= min_obs).
   static bool usable(const Voxel& v, float min_weight_q, int min_observations) {
@@ -87,17 +99,28 @@ class TsdfVolume {
   bool sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int min_observations, float& sdf,
                        float* weight = nullptr) const;
   /// Whether any voxel of the block containing global voxel g has weight.
-  bool blockHasData(const Eigen::Vector3i& g) const;
+  bool blockHasData(const Eigen::Vector3i& g) const {
+    return containsVoxel(g) && block_has_data_[storageBlockOf(Eigen::Vector3i(g.x() >> 3, g.y() >> 3, g.z() >> 3))] != 0;
+  }
+  /// Smallest SDF of the observed voxels of the block containing g (+inf: no data or outside).
+  /// A block whose minimum is positive holds free space only: rays may cross it without
+  /// sampling (the zero level set can only touch its boundary).
+  float blockMinSdf(const Eigen::Vector3i& g) const {
+    return containsVoxel(g) ? block_min_sdf_[storageBlockOf(Eigen::Vector3i(g.x() >> 3, g.y() >> 3, g.z() >> 3))] : INFINITY;
+  }
   /// Number of voxels with weight > 0 (test/diagnostic; walks the whole window).
   std::int64_t countObserved() const;
 
   WorkerPool& workers() const { return *pool_; }
 
   // Storage layout helpers (public for raycast, extraction and mesh code in this module).
-  int storageBlockOf(const Eigen::Vector3i& global_block) const;
+  int storageBlockOf(const Eigen::Vector3i& gb) const {
+    return (floorModPos(gb.z(), blocks_.z()) * blocks_.y() + floorModPos(gb.y(), blocks_.y())) * blocks_.x() + floorModPos(gb.x(), blocks_.x());
+  }
   Eigen::Vector3i globalBlockOfStorage(int storage_block) const;
   const Voxel* blockData(int storage_block) const { return voxels_.data() + std::size_t(storage_block) * kBlockVoxels; }
   bool storageBlockHasData(int storage_block) const { return block_has_data_[storage_block] != 0; }
+  float storageBlockMinSdf(int storage_block) const { return block_min_sdf_[storage_block]; }
   int blockCount() const { return blocks_.prod(); }
   Eigen::Vector3i blocksPerAxis() const { return blocks_; }
   Eigen::Vector3i originBlock() const { return origin_block_; }
@@ -107,12 +130,19 @@ class TsdfVolume {
   void markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool only_with_data);
   void markBlock(const Eigen::Vector3i& global_block, bool only_with_data);
 
+  static int floorModPos(int a, int b) {
+    const int r = a % b;
+    return r < 0 ? r + b : r;
+  }
+
   FusionConfig config_;
   double voxel_size_;
+  double inv_voxel_size_;
   Eigen::Vector3i blocks_;        ///< blocks per axis
   Eigen::Vector3i origin_block_;  ///< global block index of the window's min corner
   std::vector<Voxel> voxels_;
   std::vector<std::uint8_t> block_has_data_;
+  std::vector<float> block_min_sdf_;  ///< per storage block, +inf when empty
   std::vector<std::uint32_t> block_stamp_;
   std::uint32_t stamp_ = 0;
   std::vector<int> active_;  ///< storage blocks touched by the current frame (capacity = all)
@@ -122,6 +152,9 @@ class TsdfVolume {
 
 /// floor(a / b) for integers (b > 0).
 inline int floorDiv(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
-inline int floorMod(int a, int b) { return a - floorDiv(a, b) * b; }
+inline int floorMod(int a, int b) {
+  const int r = a % b;
+  return r < 0 ? r + b : r;
+}
 
 }  // namespace footfall::fusion
