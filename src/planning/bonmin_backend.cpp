@@ -167,8 +167,12 @@ SearchOutcome solveBonmin(const Formulation& f, const PlanningConfig& cfg, std::
     opts->SetIntegerValue("bonmin.milp_log_level", 0);
     opts->SetIntegerValue("bonmin.oa_log_level", 0);
     opts->SetIntegerValue("bonmin.fp_log_level", 0);
-    opts->SetStringValue("bonmin.algorithm", "B-Hyb");
-    // Pseudo-cost branching trips an assertion in CBC 2.10 on these models; most-fractional does not.
+    // The model is convex (linear rows, convex quadratic cost), so B-OA's outer-approximation
+    // decomposition is exact: it alternates a MILP over the linearisations with fixed-integer
+    // QPs until their bounds meet (docs/planner.md, "Backends").
+    opts->SetStringValue("bonmin.algorithm", cfg.bonmin_algorithm);
+    // Pseudo-cost branching trips an assertion in CBC 2.10 on some of these models; most-fractional
+    // does not.
     opts->SetStringValue("bonmin.variable_selection", "most-fractional");
     // The model's constraints are linear and its Hessian constant: tell Ipopt.
     opts->SetStringValue("hessian_constant", "yes");

@@ -70,6 +70,8 @@ void PlanningConfig::visitFields(ConfigVisitor& v) {
   v.field("trim_cost", trim_cost, "cost per footstep taken");
   v.field("time_limit_s", time_limit_s, "solver time limit");
   v.field("mip_gap", mip_gap, "relative optimality gap for termination");
+  v.choice("bonmin_algorithm", bonmin_algorithm, {"B-OA", "B-BB", "B-QG", "B-Hyb"},
+           "Bonmin algorithm of the bonmin oracle (B-OA: outer-approximation decomposition)");
   v.field("astar_fallback", astar_fallback, "run the lattice A* when the MIQP finds no plan in time");
   v.section("cost", cost, "objective weights");
   v.section("model", model, "reachability and rotation approximations");

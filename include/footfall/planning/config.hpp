@@ -59,6 +59,9 @@ struct PlanningConfig {
   double trim_cost = 1.0;              ///< per-step cost so fewer steps are preferred
   double time_limit_s = 0.5;           ///< return the best certified-feasible plan after this
   double mip_gap = 1e-4;               ///< relative optimality gap at which branch-and-bound stops
+  /// Bonmin algorithm of the bonmin oracle. B-OA (outer-approximation decomposition) is exact
+  /// for convex MINLPs and the fastest here; the branch-and-cut variants are kept for comparison.
+  std::string bonmin_algorithm = "B-OA";
   bool astar_fallback = true;          ///< run the lattice A* when the MIQP finds no plan in time
   PlanningCostConfig cost;
   PlanningModelConfig model;
