@@ -1,7 +1,11 @@
 // footfall segment: heightmap -> safe convex regions (regions.json, optional overlay PNG).
 // footfall eval regions: regions against the ground truth of a simulated course.
+// footfall bench segmentation: time and safety against the paper's PCL pipeline.
+
+#include <sys/wait.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -18,6 +22,7 @@
 #include "footfall/io/regions_json.hpp"
 #include "footfall/sim/reference_path.hpp"
 #include "footfall/sim/world.hpp"
+#include "footfall/terrain/benchmark.hpp"
 #include "footfall/terrain/evaluation.hpp"
 #include "footfall/terrain/regions.hpp"
 #include "footfall/terrain/segmentation.hpp"
@@ -194,11 +199,72 @@ void registerEvalRegions(CLI::App& app, Context& context) {
   });
 }
 
+/// The PCL peer benchmark next to this executable (<build>/bench), if it was built.
+fs::path pclBenchExecutable() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path peer = self.parent_path().parent_path() / "bench" / "bench_segmentation_pcl";
+  return fs::is_regular_file(peer, ec) ? peer : fs::path{};
+}
+
+std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+void registerBenchSegmentation(CLI::App& app, Context& context) {
+  struct Args {
+    std::string json;
+    int repeats = 21, threads = 2;
+    bool footfall_only = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto& bench = commandGroup(app, "bench", "benchmarks");
+  auto* cmd = bench.add_subcommand("segmentation",
+                                   "segmentation of a 4 x 4 m map at 1 cm: footfall vs the paper's PCL pipeline (time, unsupported area)");
+  cmd->add_option("--json", a->json, "write footfall_ms_p50, pcl_ms_p50, speedup, *_unsupported_fraction (+ details)");
+  cmd->add_option("--repeats", a->repeats, "timed runs per pipeline")->default_str("21")->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", a->threads, "worker threads of both pipelines")->default_str("2")->check(CLI::Range(1, 64));
+  cmd->add_flag("--footfall-only", a->footfall_only, "skip the PCL peer even when it is built");
+  cmd->callback([&context, a] {
+    context.action = [a] {
+      const fs::path peer = a->footfall_only ? fs::path{} : pclBenchExecutable();
+      if (!peer.empty()) {
+        // The peer executable runs both pipelines interleaved on the same scene (PCL's headers
+        // stay out of the library and the CLI).
+        std::string command = shellQuote(peer.string()) + " --repeats " + std::to_string(a->repeats) + " --threads " +
+                              std::to_string(a->threads);
+        if (!a->json.empty()) command += " --json " + shellQuote(a->json);
+        std::cout.flush();
+        const int status = std::system(command.c_str());
+        if (status == -1) fail(ErrorCategory::Io, "cannot run '{}'", peer.string());
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+      }
+      if (!a->footfall_only)
+        log().warn("bench segmentation: the PCL peer (bench/bench_segmentation_pcl) is not built (libpcl-dev, scripts/install-deps.sh "
+                   "--with-peers); footfall only");
+      terrain::SegmentationBenchOptions o;
+      o.repeats = a->repeats;
+      o.threads = a->threads;
+      const auto scene = terrain::segmentationBenchScene(o);
+      const auto ours = terrain::benchFootfallSegmentation(scene, o);
+      std::cout << fmt::format("footfall: {:.2f} ms p50, {} regions, unsupported {:.4f} m^2 ({:.4f}), coverage {:.3f} on a {} x {} map, {} threads\n",
+                               ours.ms_p50, ours.regions, ours.unsupported_area_m2, ours.unsupported_fraction, ours.coverage,
+                               scene.map.geometry.rows, scene.map.geometry.cols, o.threads);
+      if (!a->json.empty()) writeJsonFile(a->json, terrain::segmentationBenchJson(scene, o, ours, nullptr));
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 void registerSegmentCommands(CLI::App& app, Context& context) {
   registerSegment(app, context);
   registerEvalRegions(app, context);
+  registerBenchSegmentation(app, context);
 }
 
 }  // namespace footfall::cli
