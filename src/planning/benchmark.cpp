@@ -40,6 +40,7 @@ Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& 
   };
   std::map<std::string, Run> runs;
   std::vector<std::map<std::string, PlanResult>> results;
+  Json per_problem = Json::array();
   for (int i = 0; i < opt.problems; ++i) {
     const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(i);
     const int regions = opt.min_regions + static_cast<int>(seed % static_cast<std::uint64_t>(opt.max_regions - opt.min_regions + 1));
@@ -70,6 +71,10 @@ Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& 
       if (n != per.end() && r.hasPlan() && n->second.status == PlanStatus::Optimal)
         runs[solver].ratio_vs_native.push_back(r.objective / n->second.objective);
     }
+    Json pj = {{"seed", seed}, {"regions", regions}};
+    for (const auto& [solver, r] : per)
+      pj[solver] = {{"status", toString(r.status)}, {"objective", r.objective}, {"ms", r.solve_time_ms}, {"nodes", r.nodes}};
+    per_problem.push_back(std::move(pj));
     results.push_back(std::move(per));
   }
   Json out = {{"problems", opt.problems}, {"seed", opt.seed}, {"N", opt.footsteps_total},
@@ -102,6 +107,7 @@ Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& 
     }
   }
   out["solvers"] = solvers;
+  out["per_problem"] = per_problem;
 
   // Replanning while walking: execute the first step of each plan, replan from the new stance,
   // with and without the previous plan as warm start (the paper replans at every liftoff).
