@@ -59,3 +59,34 @@ TEST(Course, CinderBlockFieldsAreSafeCoveredAndAccurate) {
   }
   EXPECT_GT(hull_unsupported, 0.0) << "the convex-hull baseline puts feet over the L-shaped steps";
 }
+
+TEST(Course, ThreadCountDoesNotChangeTheResult) {
+  // Row bands of the surface analysis have a fixed size and segments are merged in order, so
+  // the regions are bit-identical for any number of worker threads.
+  const BlockField field = cinderBlockCourse(2.4, 2, 5);
+  GridGeometry g;
+  g.origin = Eigen::Vector2d(-0.095, -0.495);
+  g.resolution_m = 0.01;
+  g.rows = 180;  // two bands of rows and a partial one
+  g.cols = 260;
+  const Heightmap map = field.rasterize(g);
+  TerrainConfig config;
+  config.threads = 1;
+  const SegmentationResult one = segmentTerrain(map, config, FootConfig{});
+  ASSERT_GT(one.regions.regions.size(), 5u);
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE("threads " + std::to_string(threads));
+    config.threads = threads;
+    const SegmentationResult many = segmentTerrain(map, config, FootConfig{});
+    EXPECT_TRUE(many.labels == one.labels);
+    EXPECT_TRUE(many.surface.normal_z.cwiseEqual(one.surface.normal_z).count() +
+                    (many.surface.normal_z.array().isNaN() && one.surface.normal_z.array().isNaN()).count() ==
+                one.surface.normal_z.size());
+    ASSERT_EQ(many.regions.regions.size(), one.regions.regions.size());
+    for (std::size_t i = 0; i < one.regions.regions.size(); ++i) {
+      EXPECT_EQ(many.regions.regions[i].A, one.regions.regions[i].A);
+      EXPECT_EQ(many.regions.regions[i].b, one.regions.regions[i].b);
+      EXPECT_EQ(many.region_segment[i], one.region_segment[i]);
+    }
+  }
+}
