@@ -126,6 +126,36 @@ std::shared_ptr<const Heightmap> GroundTruthPerception::snapshot() {
   return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, window));
 }
 
+int fillStartGround(Heightmap& map, const autonomy::Stance& start, double radius_m, int observations, double sigma_m) {
+  if (!(radius_m > 0) || map.geometry.rows == 0 || map.geometry.cols == 0) return 0;
+  int filled = 0;
+  const float variance = static_cast<float>(sigma_m * sigma_m);
+  for (const Footstep* foot : {&start.left, &start.right}) {
+    const Eigen::Vector3d n = foot->normal.normalized().z() > 0.5 ? Eigen::Vector3d(foot->normal.normalized()) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d p = foot->position;
+    const GridGeometry& g = map.geometry;
+    const int r0 = std::max(0, static_cast<int>(std::floor((p.y() - radius_m - g.origin.y()) / g.resolution_m)));
+    const int r1 = std::min(g.rows - 1, static_cast<int>(std::floor((p.y() + radius_m - g.origin.y()) / g.resolution_m)));
+    const int c0 = std::max(0, static_cast<int>(std::floor((p.x() - radius_m - g.origin.x()) / g.resolution_m)));
+    const int c1 = std::min(g.cols - 1, static_cast<int>(std::floor((p.x() + radius_m - g.origin.x()) / g.resolution_m)));
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
+        if (std::isfinite(map.height(r, c))) continue;
+        const Eigen::Vector2d xy = map.geometry.cellCenter(r, c);
+        if ((xy - p.head<2>()).norm() > radius_m) continue;
+        // On the foot's plane: n . (q - p) = 0.
+        map.height(r, c) = static_cast<float>(p.z() - (n.x() * (xy.x() - p.x()) + n.y() * (xy.y() - p.y())) / n.z());
+        map.variance(r, c) = variance;
+        map.observations(r, c) = observations;
+        map.normal_x(r, c) = static_cast<float>(n.x());
+        map.normal_y(r, c) = static_cast<float>(n.y());
+        map.normal_z(r, c) = static_cast<float>(n.z());
+        ++filled;
+      }
+  }
+  return filled;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 StereoPerception::StereoPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler)
@@ -135,7 +165,8 @@ StereoPerception::StereoPerception(const sim::World& world, const SimRobot& robo
       profiler_(profiler),
       renderer_(world, config.sim),
       matcher_(stereo::makeMatcher(config.stereo)),
-      volume_(config.fusion) {}
+      volume_(config.fusion),
+      start_stance_(robot.stanceEstimate()) {}
 
 StereoPerception::~StereoPerception() = default;
 
@@ -152,8 +183,11 @@ void StereoPerception::processFrame(int k, double tk) {
   {
     ScopedTimer timer(profiler_, "stereo");
     cv::Mat disparity = matcher_->compute(pair.left, pair.right);
-    stereo::removeSpeckles(disparity, config_.stereo.speckleMinAreaPx(disparity.cols, disparity.rows),
-                           config_.stereo.speckle_max_diff_px);
+    if (config_.stereo.speckle_filter)
+      stereo::removeSpeckles(disparity, config_.stereo.speckleMinAreaPx(disparity.cols, disparity.rows),
+                             config_.stereo.speckle_max_diff_px);
+    if (config_.stereo.subpixel_refinement)
+      stereo::refineDisparity(pair.left, pair.right, disparity, stereo::subpixelOptions(config_.stereo));
     depth = stereo::depthFromDisparity(disparity, rig, config_.stereo, pair.left, tk);
     // The robot's own legs and feet are masked from the known body geometry before fusion
     // (grown a little: SGM smears disparity across their silhouettes).
@@ -212,7 +246,10 @@ std::shared_ptr<const Heightmap> StereoPerception::snapshot() {
   std::lock_guard lock(mutex_);
   if (!has_frame_) return nullptr;
   auto options = fusion::HeightmapExtractionOptions::fromConfig(config_.fusion);
-  return std::make_shared<const Heightmap>(extractor_.extract(volume_, T_HW_CW_, options));
+  auto map = std::make_shared<Heightmap>(extractor_.extract(volume_, T_HW_CW_, options));
+  // The prior's sigma: the foot's sole plane is known to about the fused map's own accuracy.
+  fillStartGround(*map, start_stance_, config_.autonomy.start_ground_prior_radius_m, config_.fusion.min_observations, 0.005);
+  return map;
 }
 
 double StereoPerception::validDepthFraction() const {

@@ -28,6 +28,9 @@ void StereoConfig::visitFields(ConfigVisitor& v) {
   v.field("speckle_min_area_px", speckle_min_area_px, "remove disparity components smaller than this (0 = area fraction)");
   v.field("speckle_area_fraction", speckle_area_fraction, "speckle threshold as a fraction of the image area");
   v.field("speckle_max_diff_px", speckle_max_diff_px, "disparity step that separates components");
+  v.field("subpixel_refinement", subpixel_refinement, "refine disparities photometrically (removes pixel locking)");
+  v.field("subpixel_window_px", subpixel_window_px, "window of the sub-pixel refinement (odd)");
+  v.field("subpixel_iterations", subpixel_iterations, "Gauss-Newton steps of the sub-pixel refinement");
   v.field("disparity_sigma_px", disparity_sigma_px, "disparity noise for the depth error model");
   v.field("min_depth_m", min_depth_m, "nearest depth kept");
   v.field("max_depth_m", max_depth_m, "farthest depth kept");
@@ -52,6 +55,10 @@ void StereoConfig::validate() const {
   if (!(speckle_area_fraction > 0 && speckle_area_fraction < 0.5))
     fail(ErrorCategory::Config, "stereo.speckle_area_fraction must be in (0, 0.5), got {}", speckle_area_fraction);
   if (!(speckle_max_diff_px > 0)) fail(ErrorCategory::Config, "stereo.speckle_max_diff_px must be positive");
+  if (subpixel_window_px < 3 || subpixel_window_px % 2 == 0 || subpixel_window_px > 31)
+    fail(ErrorCategory::Config, "stereo.subpixel_window_px must be odd and in [3, 31], got {}", subpixel_window_px);
+  if (subpixel_iterations < 1 || subpixel_iterations > 20)
+    fail(ErrorCategory::Config, "stereo.subpixel_iterations must be in [1, 20], got {}", subpixel_iterations);
   if (!(disparity_sigma_px > 0)) fail(ErrorCategory::Config, "stereo.disparity_sigma_px must be positive");
   if (!(min_depth_m > 0 && min_depth_m < max_depth_m))
     fail(ErrorCategory::Config, "stereo: need 0 < min_depth_m < max_depth_m, got {} / {}", min_depth_m, max_depth_m);

@@ -147,8 +147,18 @@ StereoPipeline::Result StereoPipeline::process(const cv::Mat& left, const cv::Ma
   r.disparity = r.disparity_raw.clone();
   if (config_.speckle_filter)
     r.speckle = removeSpeckles(r.disparity, config_.speckleMinAreaPx(r.disparity.cols, r.disparity.rows), config_.speckle_max_diff_px);
+  if (config_.subpixel_refinement)
+    r.subpixel = refineDisparity(toGray8(r.left_rect, "left image"), toGray8(r.right_rect, "right image"), r.disparity,
+                                 subpixelOptions(config_));
   r.depth = depthFromDisparity(r.disparity, rectifier_.rig(), config_, r.left_rect, timestamp_s);
   return r;
+}
+
+SubpixelOptions subpixelOptions(const StereoConfig& config) {
+  SubpixelOptions o;
+  o.window_px = config.subpixel_window_px;
+  o.iterations = config.subpixel_iterations;
+  return o;
 }
 
 }  // namespace footfall::stereo

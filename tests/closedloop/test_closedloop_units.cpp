@@ -48,6 +48,43 @@ TEST(TransformHeightmap, TranslationAndYawOfASlope) {
   EXPECT_DOUBLE_EQ(far.coverage(), 0.0);
 }
 
+TEST(StartGround, FillsOnlyUnobservedCellsNearTheStartFeetOnTheirPlane) {
+  auto map = Heightmap::allocate(GridGeometry::covering(-1, 2, -1, 1, 0.01));
+  // Observed: the strip x >= 0.35 (what the head camera sees past the legs), at 0.02 m.
+  for (int r = 0; r < map.geometry.rows; ++r)
+    for (int c = 0; c < map.geometry.cols; ++c)
+      if (map.geometry.cellCenter(r, c).x() >= 0.35) {
+        map.height(r, c) = 0.02f;
+        map.observations(r, c) = 30;
+      }
+  autonomy::Stance start;
+  start.left.position = {0.0, 0.13, 0.10};
+  start.right.position = {0.0, -0.13, 0.10};
+  start.left.normal = start.right.normal = Eigen::Vector3d(-std::sin(0.1), 0, std::cos(0.1));  // pitched 0.1 rad
+  const int filled = fillStartGround(map, start, 0.5, 8, 0.005);
+  EXPECT_GT(filled, 3000);
+  int checked = 0;
+  for (int r = 0; r < map.geometry.rows; ++r)
+    for (int c = 0; c < map.geometry.cols; ++c) {
+      const Eigen::Vector2d xy = map.geometry.cellCenter(r, c);
+      const double d = std::min((xy - Eigen::Vector2d(0, 0.13)).norm(), (xy - Eigen::Vector2d(0, -0.13)).norm());
+      if (xy.x() >= 0.35) {
+        ASSERT_FLOAT_EQ(map.height(r, c), 0.02f);  // observed cells are never overwritten
+        ASSERT_EQ(map.observations(r, c), 30);
+      } else if (d <= 0.49) {
+        ASSERT_TRUE(map.known(r, c));
+        EXPECT_NEAR(map.height(r, c), 0.10 + std::tan(0.1) * xy.x(), 1e-5);  // on the feet's plane
+        EXPECT_EQ(map.observations(r, c), 8);
+        EXPECT_NEAR(map.variance(r, c), 0.005 * 0.005, 1e-9);
+        ++checked;
+      } else if (d > 0.51) {
+        ASSERT_FALSE(map.known(r, c));
+      }
+    }
+  EXPECT_GT(checked, 3000);
+  EXPECT_EQ(fillStartGround(map, start, 0.0, 8, 0.005), 0);  // disabled
+}
+
 TEST(SimRobot, StepsLandWhereCommandedWithoutDriftAndTheTimelineCoversTheStep) {
   const sim::World world(flatCourse());
   RobotConfig robot;

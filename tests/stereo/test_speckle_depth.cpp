@@ -295,14 +295,15 @@ TEST(DepthModel, EmpiricalErrorPerRangeFollowsTheModelOnRenderedPlanes) {
   const auto bins = depthErrorByRange(depth_all, truth_all, rig, cfg.disparity_sigma_px, edges, 5.0, &outliers);
   // The model's form: the disparity noise implied by each bin, rms / (z^2 / (f B)), must be the
   // same at every range (within a factor 1.5), i.e. the error grows with z^2. Its level on this
-  // clean, noise-light renderer (~0.1 px) is below the default sigma_d, which is calibrated on
-  // the simulator's renders (test_sim_depth_model.cpp).
+  // clean, noise-light renderer (~0.05 px with the sub-pixel refinement, ~0.1 px without) is
+  // below the default sigma_d, which is calibrated on the simulator's renders
+  // (test_sim_depth_model.cpp).
   double mean_implied = 0;
   for (const auto& b : bins) {
     ASSERT_GT(b.count, 10000) << b.z_min_m;
     mean_implied += b.ratio() * cfg.disparity_sigma_px / static_cast<double>(bins.size());
   }
-  EXPECT_GT(mean_implied, 0.05);
+  EXPECT_GT(mean_implied, 0.02);
   EXPECT_LT(mean_implied, cfg.disparity_sigma_px);
   for (const auto& b : bins) {
     SCOPED_TRACE(::testing::Message() << b.z_min_m << "-" << b.z_max_m << " m: rms " << b.rms_error_m << " model " << b.model_sigma_m);

@@ -51,7 +51,9 @@ TEST(StereoCli, MatchWritesDisparityDepthAndColour) {
       const std::uint16_t v = disp.at<std::uint16_t>(y, x);
       if (v == 0) continue;
       EXPECT_NEAR(v / 16.0, f.pair.disparity.at<float>(y, x), 1.0);
-      EXPECT_NEAR(depth.at<float>(y, x), f.rig.left.fx * f.rig.baseline_m / (v / 16.0), 1e-3);
+      // The PNG holds d to 1/16 px; the depth comes from the unrounded (sub-pixel refined) d.
+      const double z = f.rig.left.fx * f.rig.baseline_m / (v / 16.0);
+      EXPECT_NEAR(depth.at<float>(y, x), z, z * z / (f.rig.left.fx * f.rig.baseline_m) / 32.0 + 1e-4);
       ++checked;
     }
   EXPECT_GT(checked, 80);

@@ -20,6 +20,11 @@ struct AutonomyConfig {
   int max_consecutive_failed_plans = 3;      ///< halt (stuck) after this many failed replans while standing
   double max_wait_for_map_s = 5.0;           ///< halt if standing this long without any region in view
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
+  /// The robot's own legs hide the ground around its feet from the head camera. At the start
+  /// nothing has been seen there yet, so the perception pipelines take the unobserved cells within
+  /// this distance of the start feet to lie on the plane of those feet (the robot stands on it);
+  /// once walking, that ground was seen on the way. 0 disables.
+  double start_ground_prior_radius_m = 0.5;
   /// The planner sees only regions within this distance of the stance midpoint (a plan of
   /// plan_steps steps of at most ~0.35 m cannot use anything farther) ...
   double plan_reach_m = 2.5;

@@ -25,6 +25,12 @@ namespace footfall::closedloop {
 /// layers follow the height.
 Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_dst_src, const GridGeometry& geometry);
 
+/// Fills the unobserved cells within `radius_m` of either start foot with the plane of that foot
+/// (height sigma `sigma_m`, `observations` observations), the ground the legs hide at the start
+/// (autonomy.start_ground_prior_radius_m). Observed cells are left as they are. Returns the
+/// number of cells filled.
+int fillStartGround(Heightmap& map, const autonomy::Stance& start, double radius_m, int observations, double sigma_m);
+
 class GroundTruthPerception : public autonomy::Perception {
  public:
   GroundTruthPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler);
@@ -71,6 +77,7 @@ class StereoPerception : public autonomy::Perception {
   fusion::TsdfVolume volume_;
   fusion::HeightmapExtractor extractor_;
   Eigen::Isometry3d T_HW_CW_ = Eigen::Isometry3d::Identity();
+  autonomy::Stance start_stance_;  ///< state-estimator frame, for the start ground prior
   bool has_frame_ = false;
   int next_frame_ = 0;
   double time_s_ = -1.0;

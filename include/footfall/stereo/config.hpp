@@ -28,6 +28,11 @@ struct StereoConfig {
   /// removed components below thousands of pixels at 1 MP).
   double speckle_area_fraction = 0.002;
   double speckle_max_diff_px = 1.0;      ///< neighbours closer than this in disparity connect
+  /// Sub-pixel refinement of the matcher's disparities (subpixel.hpp): removes the pixel-locking
+  /// bias of SGM's parabola fit, which a standing camera cannot average away.
+  bool subpixel_refinement = true;
+  int subpixel_window_px = 9;
+  int subpixel_iterations = 3;
   /// Matching noise in sigma_z = z^2 sigma_d / (f B). 0.17 px: measured for the default matcher
   /// on the simulator's rendered pairs (tests/stereo/test_sim_depth_model.cpp, 1-3.5 m).
   double disparity_sigma_px = 0.17;

@@ -14,6 +14,7 @@
 #include "footfall/stereo/matcher.hpp"
 #include "footfall/stereo/rectify.hpp"
 #include "footfall/stereo/speckle.hpp"
+#include "footfall/stereo/subpixel.hpp"
 
 namespace footfall::stereo {
 
@@ -56,7 +57,10 @@ cv::Mat disparityFromFixed16(const cv::Mat& fixed);
 /// image maximum.
 cv::Mat colorizeDisparity(const cv::Mat& disparity, double max_disparity_px = 0.0);
 
-/// Rectify -> match -> speckle filter -> depth for one calibrated stereo head.
+/// Options of the sub-pixel stage from the stereo config.
+SubpixelOptions subpixelOptions(const StereoConfig& config);
+
+/// Rectify -> match -> speckle filter -> sub-pixel refinement -> depth for one calibrated head.
 class StereoPipeline {
  public:
   StereoPipeline(const StereoConfig& config, const StereoCalibration& calib);
@@ -66,6 +70,7 @@ class StereoPipeline {
     cv::Mat disparity_raw;   ///< matcher output before the speckle filter
     cv::Mat disparity;       ///< after the speckle filter (if enabled)
     SpeckleStats speckle;
+    SubpixelStats subpixel;  ///< zero when stereo.subpixel_refinement is off
     DepthFrame depth;
   };
   Result process(const cv::Mat& left, const cv::Mat& right, double timestamp_s = 0.0);
