@@ -61,7 +61,11 @@ struct Subproblem {
   }
 };
 
+/// Active inequalities of a solved relaxation, by row block (nullptr: the static rows) and row.
+using ActiveRows = std::vector<std::pair<const RowBlock*, int>>;
+
 struct Node {
+  std::shared_ptr<const ActiveRows> hint;  ///< the parent's active rows (QP warm start)
   double bound = -kInf;
   int n = 0;
   int depth = 0;
@@ -274,7 +278,9 @@ class Search {
     beq_.head(ie) = s.beq_static;
     Ain_.topRows(ii) = s.Ain_static;
     bin_.head(ii) = s.bin_static;
+    offsets_.clear();
     for (const RowBlock* b : parts_) {
+      offsets_.push_back(ii);
       const auto be = b->Aeq.rows(), bi = b->Ain.rows();
       Aeq_.middleRows(ie, be) = b->Aeq;
       beq_.segment(ie, be) = b->beq;
@@ -286,6 +292,19 @@ class Search {
     QpOptions opt;
     opt.cutoff = cutoff() - s.objective.constant;
     opt.feasibility_tol = 1e-9;
+    // Warm start: the rows active at the parent, where this node still has them.
+    hint_rows_.clear();
+    if (hint_in_) {
+      for (const auto& [blk, row] : *hint_in_) {
+        if (blk == nullptr) {
+          hint_rows_.push_back(row);
+          continue;
+        }
+        for (std::size_t i = 0; i < parts_.size(); ++i)
+          if (parts_[i] == blk) hint_rows_.push_back(offsets_[i] + row);
+      }
+      opt.hint = &hint_rows_;
+    }
     if (count) ++nodes_;
     const QpResult qp = solveQp(s.factor, s.objective.g, Aeq_.topRows(ne), beq_.head(ne), Ain_.topRows(ni), bin_.head(ni), opt);
     if (qp.status == QpStatus::IterationLimit) {
@@ -293,6 +312,17 @@ class Search {
       return std::nullopt;
     }
     if (qp.status != QpStatus::Optimal) return std::nullopt;
+    last_active_.clear();
+    const int static_rows = static_cast<int>(s.Ain_static.rows());
+    for (int row : qp.active_inequalities) {
+      if (row < static_rows) {
+        last_active_.emplace_back(nullptr, row);
+        continue;
+      }
+      std::size_t i = parts_.size();
+      while (i > 0 && offsets_[i - 1] > row) --i;
+      if (i > 0) last_active_.emplace_back(parts_[i - 1], row - offsets_[i - 1]);
+    }
     return std::pair{qp.objective + s.objective.constant, qp.x};
   }
 
@@ -396,14 +426,17 @@ class Search {
     c->order = counter_++;
     c->region = std::move(region);
     c->seg = std::move(seg);
+    c->hint = child_hint_;
     children_.push_back(std::move(c));
   }
 
   void process(const Node& node) {
     const Subproblem& s = subs_[static_cast<std::size_t>(node.n - 1)];
     current_bound_ = node.bound;
+    hint_in_ = node.hint.get();
     auto r = relax(s, node.region, node.seg);
     if (!r) return;
+    child_hint_ = std::make_shared<const ActiveRows>(last_active_);
     const auto& [value, v] = *r;
     if (value >= cutoff()) return;
     // Branch from the stance foot outward: the region of step k, then (if its (c, s) is off the
@@ -444,6 +477,11 @@ class Search {
   std::chrono::steady_clock::time_point deadline_;
   std::vector<Subproblem> subs_;
   std::vector<const RowBlock*> parts_;
+  std::vector<int> offsets_;    // first inequality row of each part in the node's matrices
+  std::vector<int> hint_rows_;  // the warm-start rows as row indices of the node's matrices
+  const ActiveRows* hint_in_ = nullptr;
+  ActiveRows last_active_;
+  std::shared_ptr<const ActiveRows> child_hint_;
   Eigen::MatrixXd Aeq_, Ain_;  // constraint buffers of the node being solved (grown, never shrunk)
   Eigen::VectorXd beq_, bin_;
   NodeOrder order_;

@@ -150,6 +150,8 @@ QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::
     result.status = status;
     if (status == QpStatus::Optimal) f = 0.5 * x.dot(factor.H() * x) + g.dot(x);
     result.objective = f;
+    for (int id : active)
+      if (id >= me) result.active_inequalities.push_back(id - me);
     result.x = x;
     return result;
   };
@@ -177,25 +179,41 @@ QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::
 
   Eigen::VectorXd slack(mi);
   std::vector<char> is_active(static_cast<std::size_t>(mi), 0);
+  std::size_t hint_pos = 0;
   for (int it = 0;; ++it) {
     if (it >= max_iterations) return finish(QpStatus::IterationLimit);
     result.iterations = it;
     if (f >= options.cutoff) return finish(QpStatus::Cutoff);
     // Step 1: the most violated inactive inequality (scaled by its row norm).
     if (mi == 0) return finish(QpStatus::Optimal);
-    slack.noalias() = bin - Ain * x;
     int p = -1;
-    double worst = -options.feasibility_tol;
-    for (int i = 0; i < mi; ++i) {
-      if (is_active[static_cast<std::size_t>(i)]) continue;
-      if (slack(i) < worst) {
-        worst = slack(i);
-        p = i;
+    double sp = 0.0;
+    // Any violated inequality may enter the active set (the dual method stays dual feasible):
+    // hinted ones first, then the most violated of all.
+    while (options.hint && hint_pos < options.hint->size()) {
+      const int h = (*options.hint)[hint_pos++];
+      if (h < 0 || h >= mi || is_active[static_cast<std::size_t>(h)]) continue;
+      const double sh = bin(h) - Ain.row(h).dot(x);
+      if (sh < -options.feasibility_tol) {
+        p = h;
+        sp = sh;
+        break;
       }
     }
-    if (p < 0) return finish(QpStatus::Optimal);
+    if (p < 0) {
+      slack.noalias() = bin - Ain * x;
+      double worst = -options.feasibility_tol;
+      for (int i = 0; i < mi; ++i) {
+        if (is_active[static_cast<std::size_t>(i)]) continue;
+        if (slack(i) < worst) {
+          worst = slack(i);
+          p = i;
+        }
+      }
+      if (p < 0) return finish(QpStatus::Optimal);
+      sp = slack(p);
+    }
     const Eigen::VectorXd np = -Ain.row(p).transpose();
-    double sp = slack(p);
     double u_plus = 0.0;
     // Step 2: move towards satisfying p, dropping active inequalities whose multipliers hit 0.
     for (int inner = 0;; ++inner) {

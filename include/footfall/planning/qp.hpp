@@ -13,6 +13,7 @@
 // constraints change between nodes.
 
 #include <limits>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -31,6 +32,9 @@ struct QpOptions {
   double cutoff = std::numeric_limits<double>::infinity();  ///< stop once objective >= cutoff
   double feasibility_tol = 1e-9;  ///< constraint violation accepted at the solution
   int max_iterations = 0;         ///< 0: 10 * (variables + constraints)
+  /// Inequalities to try first, in this order, while they are violated (e.g. the active set of a
+  /// similar problem solved before): each costs one row product instead of a scan of all rows.
+  const std::vector<int>* hint = nullptr;
 };
 
 struct QpResult {
@@ -38,6 +42,7 @@ struct QpResult {
   Eigen::VectorXd x;
   double objective = 0.0;  ///< 1/2 x^T H x + g^T x (at Cutoff: the lower bound reached)
   int iterations = 0;
+  std::vector<int> active_inequalities;  ///< active inequalities at the end, in order of activation
 };
 
 /// Cholesky factor of H kept for repeated solves with different constraints.
