@@ -192,8 +192,20 @@ void registerEvalRegions(CLI::App& app, Context& context) {
                 {"coverage", e.coverage},
                 {"max_normal_error_deg", e.max_normal_error_deg},
                 {"max_height_error_m", std::isfinite(e.max_height_error_m) ? Json(e.max_height_error_m) : Json(nullptr)}};
-      if (!a->json.empty()) writeJsonFile(a->json, j);
       std::cout << j.dump(2) << "\n";
+      if (!a->json.empty()) {
+        // per region in the file only (long)
+        Json per_region = Json::array();
+        for (const auto& r : e.regions)
+          per_region.push_back({{"id", r.region_id},
+                                {"foot_centre_area_m2", r.foot_centre_area_m2},
+                                {"unsupported_area_m2", r.unsupported_area_m2},
+                                {"normal_error_deg", r.normal_error_deg},
+                                {"height_error_m", std::isfinite(r.height_error_m) ? Json(r.height_error_m) : Json(nullptr)},
+                                {"on_ground_truth", r.on_ground_truth}});
+        j["per_region"] = per_region;
+        writeJsonFile(a->json, j);
+      }
       return 0;
     };
   });

@@ -41,9 +41,16 @@ struct PrefixSum {
     rows = rows_;
     cols = cols_;
     s.assign(static_cast<std::size_t>(rows + 1) * (cols + 1), 0);
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < cols; ++c)
-        s[idx(r + 1, c + 1)] = value(r, c) + s[idx(r, c + 1)] + s[idx(r + 1, c)] - s[idx(r, c)];
+    // Running row sum plus the row above: one dependent addition per cell.
+    for (int r = 0; r < rows; ++r) {
+      const int* above = s.data() + idx(r, 1);
+      int* row = s.data() + idx(r + 1, 1);
+      int run = 0;
+      for (int c = 0; c < cols; ++c) {
+        run += value(r, c);
+        row[c] = run + above[c];
+      }
+    }
   }
   std::size_t idx(int r, int c) const { return static_cast<std::size_t>(r) * (cols + 1) + c; }
   /// Sum over rows [r0, r1], cols [c0, c1] (inclusive; empty ranges give 0).

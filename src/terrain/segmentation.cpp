@@ -421,8 +421,23 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // gated cells that lie on its plane: the edge cells whose local windows straddle a step.
   std::vector<int> grow;
   grow.reserve(tail + tail / 4);
-  for (std::size_t k = 0; k < clusters; ++k)
-    if (alive[k]) grow.insert(grow.end(), order.begin() + static_cast<std::ptrdiff_t>(begin[k]), order.begin() + static_cast<std::ptrdiff_t>(begin[k + 1]));
+  // Only core cells with an unclaimed gated neighbour can grow: interior cells are left out of
+  // the queue, which keeps the order of every push (and so the result) unchanged.
+  for (std::size_t k = 0; k < clusters; ++k) {
+    if (!alive[k]) continue;
+    for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) {
+      const int cell = order[i];
+      const int r = cell / C, c = cell - r * C;
+      bool frontier = false;
+      for (int d = 0; d < 4 && !frontier; ++d) {
+        const int rr = r + dr[d], cc = c + dc[d];
+        if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+        const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+        frontier = gated[q] && label[q] < 0;
+      }
+      if (frontier) grow.push_back(cell);
+    }
+  }
   const std::size_t core_cells = grow.size();
   const Eigen::Vector2d origin = map.geometry.origin;
   for (std::size_t head = 0; head < grow.size(); ++head) {
