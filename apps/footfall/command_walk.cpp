@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "footfall/closedloop/batch.hpp"
 #include "footfall/closedloop/walk.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/log.hpp"
@@ -24,6 +25,10 @@ struct WalkArgs {
   std::string out = "out/walk";
   std::vector<double> goal;
   bool realtime = false;
+  bool batch = false;
+  std::string courses;
+  std::string seeds;
+  std::string perceptions;
 };
 
 Eigen::Vector3d parseGoal(const std::vector<double>& g) {
@@ -32,7 +37,42 @@ Eigen::Vector3d parseGoal(const std::vector<double>& g) {
   return {g[0], g[1], g[2]};
 }
 
+int runBatchWalks(const WalkArgs& args) {
+  Config config = loadConfig(args.sources);
+  if (args.realtime) config.autonomy.realtime = true;
+  config.validate();
+  if (!args.goal.empty()) fail(ErrorCategory::Input, "--goal cannot be combined with --batch");
+  const auto courses = closedloop::parseNameList(args.courses.empty() ? config.sim.course : args.courses, "--courses");
+  const auto seeds = closedloop::parseSeedList(args.seeds.empty() ? std::to_string(config.sim.seed) : args.seeds);
+  const auto perceptions = closedloop::parseNameList(args.perceptions.empty() ? args.perception : args.perceptions, "--perceptions");
+  for (const auto& p : perceptions)
+    if (p != "stereo" && p != "gt") fail(ErrorCategory::Input, "unknown perception '{}' (available: stereo, gt)", p);
+  const auto runs = closedloop::batchRuns(courses, seeds, perceptions);
+  closedloop::BatchOptions options;
+  options.config = config;
+  options.out = args.out;
+  options.courses_dir = configDirectory() / "courses";
+  ProgressBar bar(fmt::format("batch of {} walks", runs.size()), runs.size());
+  options.on_run = [&bar](std::size_t i, std::size_t, const closedloop::BatchRow& row) {
+    bar.set(i + 1);
+    log().info("{} seed {} ({}): {} after {} steps, {} unsafe, {} stops", row.run.course, row.run.seed, row.run.perception,
+               row.metrics.completed ? "completed" : "NOT completed", row.metrics.steps, row.metrics.unsafe_steps, row.metrics.stops);
+  };
+  const auto rows = closedloop::runBatch(runs, options);
+  bar.finish();
+  const Json summary = closedloop::batchSummaryJson(rows);
+  for (const auto& g : summary["groups"])
+    std::cout << fmt::format("{} ({}): {} of {} completed, {} unsafe steps, {} stops, {} late plans\n", g["course"].get<std::string>(),
+                             g["perception"].get<std::string>(), g["completed"].get<int>(), g["runs"].get<int>(),
+                             g["unsafe_steps"].get<int>(), g["stops"].get<int>(), g["late_plans"].get<int>());
+  std::cout << fmt::format("  outputs: {}/ (summary.json, summary.md, one run folder per walk)\n", args.out);
+  return 0;
+}
+
 int runWalk(const WalkArgs& args) {
+  if (args.batch) return runBatchWalks(args);
+  if (!args.courses.empty() || !args.seeds.empty() || !args.perceptions.empty())
+    fail(ErrorCategory::Input, "--courses, --seeds and --perceptions need --batch");
   Config config = loadConfig(args.sources);
   if (!args.course.empty()) config.sim.course = args.course;
   if (args.seed >= 0) config.sim.seed = args.seed;
@@ -85,6 +125,10 @@ void registerWalkCommands(CLI::App& app, Context& context) {
       ->delimiter(',')
       ->expected(3);
   walk->add_flag("--realtime", args->realtime, "perception and planning against the wall clock");
+  walk->add_flag("--batch", args->batch, "run every course x seed x perception; --out gets summary.json/.md and a folder per run");
+  walk->add_option("--courses", args->courses, "with --batch: comma-separated courses [sim.course]");
+  walk->add_option("--seeds", args->seeds, "with --batch: seeds, e.g. 1-20 or 1,3,5 [sim.seed]");
+  walk->add_option("--perceptions", args->perceptions, "with --batch: comma-separated perceptions [--perception]");
   walk->callback([&context, args] { context.action = [args] { return runWalk(*args); }; });
 }
 

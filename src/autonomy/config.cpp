@@ -18,6 +18,8 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("max_wait_for_map_s", max_wait_for_map_s, "standing time without any region before giving up");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
   v.field("start_ground_prior_radius_m", start_ground_prior_radius_m, "unobserved ground this close to the start feet is their plane");
+  v.field("segment_behind_m", segment_behind_m, "segmentation window starts this far behind the stance");
+  v.field("segment_half_width_m", segment_half_width_m, "segmentation window half width across the heading");
   v.field("plan_reach_m", plan_reach_m, "the planner sees regions within this distance of the stance");
   v.field("plan_yaw_window_rad", plan_yaw_window_rad, "... whose yaw interval comes this close to the heading");
 }
@@ -33,6 +35,9 @@ void AutonomyConfig::validate() const {
   if (!(max_wait_for_map_s > 0)) fail(ErrorCategory::Config, "autonomy.max_wait_for_map_s must be positive");
   if (!(start_ground_prior_radius_m >= 0 && start_ground_prior_radius_m <= 2.0))
     fail(ErrorCategory::Config, "autonomy.start_ground_prior_radius_m must be in [0, 2], got {}", start_ground_prior_radius_m);
+  if (!(segment_behind_m >= 0)) fail(ErrorCategory::Config, "autonomy.segment_behind_m must be >= 0, got {}", segment_behind_m);
+  if (!(segment_half_width_m > 0))
+    fail(ErrorCategory::Config, "autonomy.segment_half_width_m must be positive, got {}", segment_half_width_m);
   if (!(plan_reach_m > 0)) fail(ErrorCategory::Config, "autonomy.plan_reach_m must be positive, got {}", plan_reach_m);
   if (!(plan_yaw_window_rad >= 0)) fail(ErrorCategory::Config, "autonomy.plan_yaw_window_rad must be >= 0, got {}", plan_yaw_window_rad);
   if (max_consecutive_failed_plans < 1) fail(ErrorCategory::Config, "autonomy.max_consecutive_failed_plans must be >= 1");

@@ -87,6 +87,48 @@ RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, dou
   return out;
 }
 
+Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double heading_rad, double behind_m, double ahead_m,
+                       double half_width_m) {
+  const Eigen::Vector2d d = direction(heading_rad), side(-d.y(), d.x());
+  const Eigen::Vector2d mid = stance.midpoint().head<2>();
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const double a : {-behind_m, ahead_m})
+    for (const double l : {-half_width_m, half_width_m}) {
+      const Eigen::Vector2d p = mid + a * d + l * side;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  const GridGeometry& g = map.geometry;
+  // Whole cells, without letting rounding noise add a column.
+  auto cell = [&](double v, double o, bool up) {
+    const double u = (v - o) / g.resolution_m;
+    return static_cast<int>(up ? std::ceil(u - 1e-6) : std::floor(u + 1e-6));
+  };
+  const int c0 = std::max(0, cell(lo.x(), g.origin.x(), false)), c1 = std::min(g.cols, cell(hi.x(), g.origin.x(), true));
+  const int r0 = std::max(0, cell(lo.y(), g.origin.y(), false)), r1 = std::min(g.rows, cell(hi.y(), g.origin.y(), true));
+  GridGeometry crop = g;
+  if (r1 <= r0 || c1 <= c0) {
+    // The window misses the map: one unknown cell at the stance (segmentation finds nothing).
+    crop.rows = crop.cols = 1;
+    crop.origin = mid;
+    return Heightmap::allocate(crop, map.frame);
+  }
+  crop.rows = r1 - r0;
+  crop.cols = c1 - c0;
+  crop.origin = g.origin + Eigen::Vector2d(c0 * g.resolution_m, r0 * g.resolution_m);
+  Heightmap out = Heightmap::allocate(crop, map.frame);
+  auto copy = [&](auto& dst, const auto& src) {
+    if (src.rows() == g.rows && src.cols() == g.cols) dst = src.block(r0, c0, crop.rows, crop.cols);
+  };
+  copy(out.height, map.height);
+  copy(out.variance, map.variance);
+  copy(out.observations, map.observations);
+  copy(out.normal_x, map.normal_x);
+  copy(out.normal_y, map.normal_y);
+  copy(out.normal_z, map.normal_z);
+  return out;
+}
+
 Stance predictStance(const Stance& current, const Footstep& target) {
   Stance next = current;
   next.foot(target.side) = target;

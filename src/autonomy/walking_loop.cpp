@@ -125,7 +125,9 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   }
   {
     ScopedTimer t(profiler, "segment");
-    ev.regions = std::make_shared<const RegionSet>(stages.segment(*map));
+    const auto& c = options.autonomy;
+    ev.regions = std::make_shared<const RegionSet>(
+        stages.segment(cropToWindow(*map, predicted, c.heading_rad, c.segment_behind_m, c.plan_reach_m, c.segment_half_width_m)));
     ev.stage_ms["segment"] = t.stop();
   }
   const auto& cfg = options.autonomy;

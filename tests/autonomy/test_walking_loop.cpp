@@ -210,6 +210,38 @@ TEST(Navigation, PlannerSeesOnlyRegionsWithinReachAndAlongTheHeading) {
   EXPECT_EQ(ids(regionsWithinReach(all, s, 0.0, 0.1, 0.0)), (std::vector<int>{3, 7}));
 }
 
+TEST(Navigation, SegmentationWindowCropsTheSnapshotAroundTheStance) {
+  auto map = Heightmap::allocate(GridGeometry::covering(-0.5, 3.5, -2.0, 2.0, 0.01));
+  for (int r = 0; r < map.geometry.rows; ++r)
+    for (int c = 0; c < map.geometry.cols; ++c) {
+      const Eigen::Vector2d xy = map.geometry.cellCenter(r, c);
+      map.height(r, c) = static_cast<float>(xy.x() + 10 * xy.y());
+      map.observations(r, c) = r + c;
+    }
+  Stance s;
+  s.left = foot(Side::Left, 1.0, 0.13);
+  s.right = foot(Side::Right, 1.0, -0.13);
+  const Heightmap crop = cropToWindow(map, s, 0.0, 0.5, 2.0, 1.0);
+  EXPECT_NEAR(crop.geometry.xMin(), 0.5, 1e-9);
+  EXPECT_NEAR(crop.geometry.xMax(), 3.0, 1e-9);
+  EXPECT_NEAR(crop.geometry.yMin(), -1.0, 1e-9);
+  EXPECT_NEAR(crop.geometry.yMax(), 1.0, 1e-9);
+  for (int r = 0; r < crop.geometry.rows; r += 13)
+    for (int c = 0; c < crop.geometry.cols; c += 17) {
+      const Eigen::Vector2d xy = crop.geometry.cellCenter(r, c);
+      EXPECT_NEAR(crop.height(r, c), xy.x() + 10 * xy.y(), 1e-4);  // same cells, same values
+    }
+  // Walking along +y the window turns with the heading; past the map's edge it is clipped.
+  const Heightmap side = cropToWindow(map, s, kPi / 2, 0.5, 5.0, 0.3);
+  EXPECT_NEAR(side.geometry.xMin(), 0.7, 1e-9);
+  EXPECT_NEAR(side.geometry.xMax(), 1.3, 1e-9);
+  EXPECT_NEAR(side.geometry.yMin(), -0.5, 1e-9);
+  EXPECT_NEAR(side.geometry.yMax(), 2.0, 1e-9);
+  // A window beside the map has nothing known in it, and is not an error.
+  s.left.position.x() = s.right.position.x() = 20.0;
+  EXPECT_DOUBLE_EQ(cropToWindow(map, s, 0.0, 0.5, 2.0, 1.0).coverage(), 0.0);
+}
+
 TEST(WalkingLoop, WalksToTheEndWithoutStoppingAndNeverTouchesTheSwingStep) {
   ExactRobot robot;
   FakePerception perception;

@@ -25,6 +25,12 @@ struct AutonomyConfig {
   /// this distance of the start feet to lie on the plane of those feet (the robot stands on it);
   /// once walking, that ground was seen on the way. 0 disables.
   double start_ground_prior_radius_m = 0.5;
+  /// Segmentation runs on the part of the snapshot the plan can reach: from this far behind the
+  /// stance midpoint to plan_reach_m ahead of it along the heading, and segment_half_width_m to
+  /// either side. Half the cost of the whole fusion window, and the floor far beside the course
+  /// no longer competes with the ground in front of the feet for a segment's regions.
+  double segment_behind_m = 0.5;
+  double segment_half_width_m = 1.0;
   /// The planner sees only regions within this distance of the stance midpoint (a plan of
   /// plan_steps steps of at most ~0.35 m cannot use anything farther) ...
   double plan_reach_m = 2.5;

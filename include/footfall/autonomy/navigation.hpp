@@ -31,6 +31,12 @@ bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading
 RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, double heading_rad, double reach_m,
                              double yaw_window_rad);
 
+/// The cells of `map` inside the axis-aligned bounding box of the window from `behind_m` behind
+/// to `ahead_m` ahead of the stance midpoint along the heading, `half_width_m` to either side
+/// (same resolution and cell alignment; a single unknown cell when the window misses the map).
+Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double heading_rad, double behind_m, double ahead_m,
+                       double half_width_m);
+
 /// Stance after the swing foot lands on `target` (Algorithm 1's predicted configuration).
 Stance predictStance(const Stance& current, const Footstep& target);
 
