@@ -1,9 +1,12 @@
 // footfall fuse DATASET --out DIR: fuse an RGB-D sequence into the rolling TSDF, track the
 // camera, and write the heightmap, mesh, trajectory and metrics.
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -19,6 +22,7 @@
 #include "footfall/core/pose.hpp"
 #include "footfall/core/profiler.hpp"
 #include "footfall/core/progress.hpp"
+#include "footfall/fusion/bench.hpp"
 #include "footfall/fusion/mesh.hpp"
 #include "footfall/fusion/pipeline.hpp"
 #include "footfall/io/heightmap_io.hpp"
@@ -237,9 +241,66 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
   return 0;
 }
 
+/// The Open3D peer benchmark next to this executable (<build>/bench), if it was built.
+fs::path open3dBenchExecutable() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path peer = self.parent_path().parent_path() / "bench" / "bench_fusion_open3d";
+  return fs::is_regular_file(peer, ec) ? peer : fs::path{};
+}
+
+std::string shellQuoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+void registerBenchFusion(CLI::App& app, Context& context) {
+  struct Args {
+    std::string json;
+    int frames = 30, threads = 2;
+    bool footfall_only = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto& bench = commandGroup(app, "bench", "benchmarks");
+  auto* cmd = bench.add_subcommand("fusion", "TSDF fusion of 512x512 frames at 1 cm: footfall vs Open3D VoxelBlockGrid (time, height error)");
+  cmd->add_option("--json", a->json, "write footfall_ms_p50, open3d_ms_p50, speedup, *_height_rmse_m (+ per-stage details)");
+  cmd->add_option("--frames", a->frames, "frames of the walking sequence")->default_str("30")->check(CLI::Range(2, 1000));
+  cmd->add_option("--threads", a->threads, "worker threads of both pipelines")->default_str("2")->check(CLI::Range(1, 64));
+  cmd->add_flag("--footfall-only", a->footfall_only, "skip the Open3D peer even when it is built");
+  cmd->callback([&context, a] {
+    context.action = [a] {
+      const fs::path peer = a->footfall_only ? fs::path{} : open3dBenchExecutable();
+      if (!peer.empty()) {
+        // The peer executable runs both pipelines on the same frames (Open3D stays out of the
+        // library and the CLI).
+        std::string command = shellQuoted(peer.string()) + " --frames " + std::to_string(a->frames) + " --threads " + std::to_string(a->threads);
+        if (!a->json.empty()) command += " --json " + shellQuoted(a->json);
+        std::cout.flush();
+        const int status = std::system(command.c_str());
+        if (status == -1) fail(ErrorCategory::Io, "cannot run '{}'", peer.string());
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+      }
+      if (!a->footfall_only)
+        log().warn("bench fusion: the Open3D peer (bench/bench_fusion_open3d) is not built (libopen3d-dev); footfall only");
+      fusion::FusionBenchOptions o;
+      o.frames = a->frames;
+      o.threads = a->threads;
+      const auto scene = fusion::fusionBenchScene(o);
+      const auto ours = fusion::benchFootfallFusion(scene, o);
+      const Json j = fusion::fusionBenchJson(o, ours);
+      if (!a->json.empty()) writeJsonFile(a->json, j);
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    };
+  });
+}
+
 }  // namespace
 
 void registerFuseCommands(CLI::App& app, Context& context) {
+  registerBenchFusion(app, context);
   auto* fuse = app.add_subcommand("fuse", "fuse an RGB-D sequence (7-Scenes layout) into the rolling TSDF; writes heightmap, mesh, trajectory, metrics");
   auto opt = std::make_shared<FuseOptions>();
   auto sources = std::make_shared<ConfigSources>();
