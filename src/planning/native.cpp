@@ -439,35 +439,54 @@ class Search {
     child_hint_ = std::make_shared<const ActiveRows>(last_active_);
     const auto& [value, v] = *r;
     if (value >= cutoff()) return;
-    // Branch from the stance foot outward: the region of step k, then (if its (c, s) is off the
-    // chord curve) its rotation segment, so that the next step's reachability is exact before its
-    // region is chosen (relaxed rotations shrink the circle centres and inflate the reach).
+    // Branching. Rotations first, of the steps whose regions are fixed, from the stance foot
+    // outward: a relaxed rotation shrinks the circle centres and inflates the next step's reach.
+    // Then the region of the step whose relaxed position lies farthest outside every region it
+    // may use (the goal cost pulls the last steps across gaps the hull relaxation ignores);
+    // when every relaxed step lies inside one of its regions, the first unfixed step.
+    int branch_step = -1;
+    double worst = 1e-9;
+    std::optional<std::vector<std::vector<int>>> allowed;
     for (int k = 1; k <= s.n; ++k) {
-      if (node.region[static_cast<std::size_t>(k - 1)] < 0) {
-        if (cfg_.search.dive) dive(s, node.region, v);
-        if (value >= cutoff()) return;
-        const auto allowed = nodeAllowed(s, node.region);
-        if (!allowed) return;
-        for (int cand : (*allowed)[static_cast<std::size_t>(k - 1)]) {
-          auto region = node.region;
-          region[static_cast<std::size_t>(k - 1)] = cand;
-          const double viol = regionViolation(f_.regions[static_cast<std::size_t>(cand)], v(s.L.x(k)), v(s.L.y(k)), v(s.L.yaw(k)));
-          push(node, value, std::max(0.0, viol), std::move(region), node.seg);
+      if (node.region[static_cast<std::size_t>(k - 1)] >= 0) {
+        if (k < s.n && offChord(s, v, node.seg, k)) {
+          const auto [lo, hi] = node.seg[static_cast<std::size_t>(k - 1)];
+          const int q = std::clamp(f_.segmentOf(v(s.L.yaw(k))), lo, hi);
+          const std::pair<int, int> parts[3] = {{q, q}, {lo, q - 1}, {q + 1, hi}};
+          for (int i = 0; i < 3; ++i) {
+            if (parts[i].first > parts[i].second) continue;
+            auto seg = node.seg;
+            seg[static_cast<std::size_t>(k - 1)] = parts[i];
+            push(node, value, i, node.region, std::move(seg));
+          }
+          return;
         }
-        return;
+        continue;
       }
-      if (k < s.n && offChord(s, v, node.seg, k)) {
-        const auto [lo, hi] = node.seg[static_cast<std::size_t>(k - 1)];
-        const int q = std::clamp(f_.segmentOf(v(s.L.yaw(k))), lo, hi);
-        const std::pair<int, int> parts[3] = {{q, q}, {lo, q - 1}, {q + 1, hi}};
-        for (int i = 0; i < 3; ++i) {
-          if (parts[i].first > parts[i].second) continue;
-          auto seg = node.seg;
-          seg[static_cast<std::size_t>(k - 1)] = parts[i];
-          push(node, value, i, node.region, std::move(seg));
-        }
-        return;
+      if (!allowed) allowed = nodeAllowed(s, node.region);
+      if (!allowed) return;
+      double nearest = kInf;
+      for (int cand : (*allowed)[static_cast<std::size_t>(k - 1)])
+        nearest = std::min(nearest, regionViolation(f_.regions[static_cast<std::size_t>(cand)], v(s.L.x(k)), v(s.L.y(k)), v(s.L.yaw(k))));
+      if (nearest > worst) {
+        worst = nearest;
+        branch_step = k;
       }
+    }
+    if (branch_step < 0)
+      for (int k = 1; k <= s.n && branch_step < 0; ++k)
+        if (node.region[static_cast<std::size_t>(k - 1)] < 0) branch_step = k;
+    if (branch_step > 0) {
+      const int k = branch_step;
+      if (cfg_.search.dive) dive(s, node.region, v);
+      if (value >= cutoff()) return;
+      for (int cand : (*allowed)[static_cast<std::size_t>(k - 1)]) {
+        auto region = node.region;
+        region[static_cast<std::size_t>(k - 1)] = cand;
+        const double viol = regionViolation(f_.regions[static_cast<std::size_t>(cand)], v(s.L.x(k)), v(s.L.y(k)), v(s.L.yaw(k)));
+        push(node, value, std::max(0.0, viol), std::move(region), node.seg);
+      }
+      return;
     }
     updateIncumbent(s, value, v, node.region);
   }
