@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -194,6 +195,20 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
     const Json s = statsJson(err);
     metrics["ate_rmse_m"] = s["rmse"];
     metrics["ate_m"] = s;
+    if (poses.size() >= 3) {
+      // The TUM RGB-D benchmark's ATE: RMSE after the rigid alignment (Horn / Umeyama) of the
+      // whole trajectory to the data set poses; ate_rmse_m above only shares the first pose.
+      Eigen::Matrix3Xd est(3, poses.size()), ref(3, poses.size());
+      for (std::size_t i = 0; i < poses.size(); ++i) {
+        est.col(i) = poses[i].translation();
+        ref.col(i) = gt[i].translation();
+      }
+      const Eigen::Matrix4d A = Eigen::umeyama(est, ref, false);
+      double sq = 0;
+      for (std::size_t i = 0; i < poses.size(); ++i)
+        sq += ((A.topLeftCorner<3, 3>() * est.col(i) + A.topRightCorner<3, 1>()) - ref.col(i)).squaredNorm();
+      metrics["ate_aligned_rmse_m"] = std::sqrt(sq / poses.size());
+    }
     std::vector<double> rot;
     for (std::size_t i = 0; i < poses.size(); ++i) rot.push_back(rotationDistance(poses[i], gt[i]) * 180 / M_PI);
     metrics["rotation_error_deg"] = statsJson(rot);
@@ -236,6 +251,7 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
   writeJsonFile(opt.out / "metrics.json", metrics);
   std::cout << fmt::format("fused {} frames ({} tracked, {} fallback, {} skipped)", poses.size(), tracked, fallback, skipped);
   if (metrics.contains("ate_rmse_m")) std::cout << fmt::format(", ATE RMSE {:.4f} m", metrics["ate_rmse_m"].get<double>());
+  if (metrics.contains("ate_aligned_rmse_m")) std::cout << fmt::format(" ({:.4f} m aligned)", metrics["ate_aligned_rmse_m"].get<double>());
   if (!consistency_m.empty()) std::cout << fmt::format(", surface distance mean {:.4f} m", metrics["surface_distance_m"]["mean"].get<double>());
   std::cout << "\n";
   return 0;
