@@ -79,13 +79,15 @@ cv::Mat readMask(const fs::path& file, cv::Size expected) {
 
 int roundUp16(int n) { return (n + 15) / 16 * 16; }
 
-/// Matches one rectified pair with the configured matcher (+ speckle filter).
+/// Matches one rectified pair with the configured matcher (+ speckle filter, sub-pixel refinement).
 cv::Mat matchRectified(const StereoConfig& cfg, const cv::Mat& left, const cv::Mat& right, stereo::SpeckleStats* stats = nullptr) {
   cv::Mat d = stereo::makeMatcher(cfg)->compute(left, right);
   if (cfg.speckle_filter) {
     const auto s = stereo::removeSpeckles(d, cfg.speckleMinAreaPx(d.cols, d.rows), cfg.speckle_max_diff_px);
     if (stats) *stats = s;
   }
+  if (cfg.subpixel_refinement)
+    stereo::refineDisparity(stereo::toGray8(left, "left image"), stereo::toGray8(right, "right image"), d, stereo::subpixelOptions(cfg));
   return d;
 }
 

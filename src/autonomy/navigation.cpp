@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace footfall::autonomy {
@@ -127,6 +128,19 @@ Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double headin
   copy(out.normal_y, map.normal_y);
   copy(out.normal_z, map.normal_z);
   return out;
+}
+
+bool knownTerrainAhead(const Heightmap& map, const Stance& stance, double heading_rad, double margin_m, double min_fraction) {
+  const Eigen::Vector2d d = direction(heading_rad);
+  const double lead = std::max(d.dot(stance.left.position.head<2>()), d.dot(stance.right.position.head<2>())) + margin_m;
+  std::int64_t ahead = 0, known = 0;
+  for (int r = 0; r < map.geometry.rows; ++r)
+    for (int c = 0; c < map.geometry.cols; ++c) {
+      if (d.dot(map.geometry.cellCenter(r, c)) <= lead) continue;
+      ++ahead;
+      if (map.known(r, c)) ++known;
+    }
+  return ahead > 0 && static_cast<double>(known) >= min_fraction * static_cast<double>(ahead);
 }
 
 Stance predictStance(const Stance& current, const Footstep& target) {

@@ -123,17 +123,25 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
     ev.latency_ms = msSince(start);
     return ev;
   }
+  const auto& cfg = options.autonomy;
+  const Heightmap window = cropToWindow(*map, predicted, cfg.heading_rad, cfg.segment_behind_m, cfg.plan_reach_m, cfg.segment_half_width_m);
   {
     ScopedTimer t(profiler, "segment");
-    const auto& c = options.autonomy;
-    ev.regions = std::make_shared<const RegionSet>(
-        stages.segment(cropToWindow(*map, predicted, c.heading_rad, c.segment_behind_m, c.plan_reach_m, c.segment_half_width_m)));
+    ev.regions = std::make_shared<const RegionSet>(stages.segment(window));
     ev.stage_ms["segment"] = t.stop();
   }
-  const auto& cfg = options.autonomy;
-  // An empty set is a perception gap, not the end of the course: only terrain that exists but
-  // lies behind the robot ends the walk.
-  ev.end_of_course = !ev.regions->regions.empty() && !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
+  // An empty set is a perception gap, not the end of the course; nor is terrain seen ahead that
+  // has no steppable region yet. Only when nothing lies ahead does the walk end.
+  const bool no_region_ahead =
+      !ev.regions->regions.empty() && !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
+  if (no_region_ahead && !options.user_goal &&
+      knownTerrainAhead(window, predicted, cfg.heading_rad, cfg.region_ahead_margin_m + cfg.goal_beyond_farthest_region_m * 0.25)) {
+    ev.waiting_for_terrain = true;
+    ev.validation.reason = "terrain seen ahead has no steppable region yet";
+    ev.latency_ms = msSince(start);
+    return ev;
+  }
+  ev.end_of_course = no_region_ahead;
   if (options.user_goal) {
     ev.goal = options.user_goal;
     if ((predicted.midpoint().head<2>() - options.user_goal->head<2>()).norm() < cfg.goal_tolerance_m) ev.end_of_course = true;
@@ -271,7 +279,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         // Waiting for the map to fill (no snapshot, or no region yet: fusion gates cells until
         // they have been seen in enough frames) is not a planning failure; it is bounded by
         // max_wait_for_map_s.
-        const bool waiting_for_map = !ev.regions || ev.regions->regions.empty();
+        const bool waiting_for_map = !ev.regions || ev.regions->regions.empty() || ev.waiting_for_terrain;
         if (ev.accepted || ev.end_of_course) {
           failures_standing = 0;
         } else if (!waiting_for_map) {

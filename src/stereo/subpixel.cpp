@@ -49,7 +49,8 @@ SubpixelStats refineDisparity(const cv::Mat& left, const cv::Mat& right, cv::Mat
   cv::Mat Rw, Gw, Rw_mean, e, ge, gg, refined(rows, cols, CV_8UC1, cv::Scalar(0));
   const float min_gg = static_cast<float>(options.min_gradient * options.min_gradient);  // the Gaussian sums are means
   const float max_shift = static_cast<float>(options.max_shift_px);
-  for (int it = 0; it < options.iterations; ++it) {
+  // Zero-mean photometric residual of every pixel's window at the current disparities.
+  auto residual = [&](bool with_gradient) {
     for (int y = 0; y < rows; ++y) {
       const float* d = disparity.ptr<float>(y);
       const auto* v = valid.ptr<std::uint8_t>(y);
@@ -57,9 +58,14 @@ SubpixelStats refineDisparity(const cv::Mat& left, const cv::Mat& right, cv::Mat
       for (int x = 0; x < cols; ++x) mx[x] = v[x] ? static_cast<float>(x) - d[x] : static_cast<float>(x);
     }
     cv::remap(R, Rw, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
-    cv::remap(gx, Gw, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
+    if (with_gradient) cv::remap(gx, Gw, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_REPLICATE);
     cv::boxFilter(Rw, Rw_mean, CV_32F, window);
     e = L0 - (Rw - Rw_mean);
+  };
+  cv::Mat ssd_start, ssd_end;
+  for (int it = 0; it < options.iterations; ++it) {
+    residual(true);
+    if (it == 0) cv::GaussianBlur(e.mul(e), ssd_start, window, sigma);
     // Gaussian window weights: their spectrum is positive, so the simultaneous per-pixel updates
     // damp every spatial frequency of the disparity error (a box window's negative side lobes
     // amplify some and make the iteration diverge).
@@ -82,6 +88,24 @@ SubpixelStats refineDisparity(const cv::Mat& left, const cv::Mat& right, cv::Mat
         done[x] = 255;
       }
     }
+  }
+
+  // Keep a refinement only where it explains the window better than the matcher's disparity
+  // did: on real images, weak texture, gain differences between the cameras and depth edges can
+  // pull the Gauss-Newton steps away, and SGM's answer is then the better one.
+  residual(false);
+  cv::GaussianBlur(e.mul(e), ssd_end, window, sigma);
+  for (int y = 0; y < rows; ++y) {
+    float* d = disparity.ptr<float>(y);
+    const float* d0 = original.ptr<float>(y);
+    const float* a = ssd_start.ptr<float>(y);
+    const float* b = ssd_end.ptr<float>(y);
+    auto* done = refined.ptr<std::uint8_t>(y);
+    for (int x = 0; x < cols; ++x)
+      if (done[x] && !(b[x] < a[x])) {
+        d[x] = d0[x];
+        done[x] = 0;
+      }
   }
 
   SubpixelStats stats;

@@ -399,3 +399,25 @@ TEST(WalkingLoop, GivesUpWhenNoTerrainIsEverSeen) {
   EXPECT_NE(r.halt_reason.find("no steppable terrain"), std::string::npos) << r.halt_reason;
   EXPECT_LT(r.sim_time_s, 3.0);
 }
+
+TEST(WalkingLoop, TerrainSeenAheadWithoutRegionsIsNotTheEndOfTheCourse) {
+  // The map is known to x = 3 but only the first metre is steppable: the robot walks to the end
+  // of that region, then waits for the rest instead of declaring the course finished.
+  ExactRobot robot;
+  FakePerception perception;
+  LoopStages s = stages();
+  s.segment = [](const Heightmap&) {
+    RegionSet set;
+    set.regions.push_back(boxRegion(0, -0.5, 1.0, -0.4, 0.4, 0.0));
+    return set;
+  };
+  WalkOptions o = fastOptions();
+  o.autonomy.max_wait_for_map_s = 2.0;
+  const WalkResult r = runWalkingLoop(robot, perception, s, o);
+  EXPECT_FALSE(r.reached_end) << r.halt_reason;
+  EXPECT_NE(r.halt_reason.find("no steppable terrain"), std::string::npos) << r.halt_reason;
+  ASSERT_FALSE(r.steps.empty());
+  bool waited = false;
+  for (const auto& ev : r.replans) waited = waited || ev.waiting_for_terrain;
+  EXPECT_TRUE(waited);
+}

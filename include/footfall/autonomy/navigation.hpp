@@ -37,6 +37,10 @@ RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, dou
 Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double heading_rad, double behind_m, double ahead_m,
                        double half_width_m);
 
+/// True when at least `min_fraction` of the cells of `map` that lie more than `margin_m` past the
+/// leading foot along the heading are known: there is terrain ahead, steppable or not.
+bool knownTerrainAhead(const Heightmap& map, const Stance& stance, double heading_rad, double margin_m, double min_fraction = 0.05);
+
 /// Stance after the swing foot lands on `target` (Algorithm 1's predicted configuration).
 Stance predictStance(const Stance& current, const Footstep& target);
 

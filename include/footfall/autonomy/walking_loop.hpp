@@ -36,7 +36,10 @@ struct ReplanEvent {
   ValidationOutcome validation;
   bool accepted = false;        ///< the queue was replaced by this plan
   bool late = false;            ///< ready after touchdown (realtime only)
-  bool end_of_course = false;   ///< no region ahead of the predicted stance
+  bool end_of_course = false;   ///< no region ahead of the predicted stance, and no terrain seen there
+  /// Terrain is seen ahead but no region there is steppable yet (e.g. fused cells still too few
+  /// observations): not the end of the course; standing, the robot waits for it like for the map.
+  bool waiting_for_terrain = false;
   double latency_ms = 0.0;      ///< wall time from liftoff to validated plan
   std::map<std::string, double> stage_ms;  ///< segment, plan, validate (wall ms)
 };
