@@ -256,8 +256,12 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
     const double dir = seg.dominant_direction_rad;
     opt.direction_rad = std::abs(std::remainder(dir, kPi / 2)) < 1e-9 ? 0.0 : dir;
     opt.foot_half_extents = Eigen::Vector2d::Zero();
-    for (const auto& iv : intervals)
-      opt.foot_half_extents = opt.foot_half_extents.cwiseMax(sweptFootExtents(patch, opt.direction_rad, iv[0], iv[1]));
+    // Pieces only need to hold the foot for the narrowest yaw interval a region may be offered
+    // with (below); wider intervals are kept where they fit.
+    for (const auto& iv : intervals) {
+      const double mid = 0.5 * (iv[0] + iv[1]), quarter = 0.125 * (iv[1] - iv[0]);
+      opt.foot_half_extents = opt.foot_half_extents.cwiseMax(sweptFootExtents(patch, opt.direction_rad, mid - quarter, mid + quarter));
+    }
     polygons = innerConvexRegions(mask, opt);
   }
   const double res = map.geometry.resolution_m;
@@ -289,9 +293,20 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
           }
         }
     }
-    for (const auto& iv : intervals) {
-      const FootHalfspaces fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
-      const ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (iv[0] + iv[1]));
+    for (const auto& full : intervals) {
+      // A foot that must fit for every yaw of the full interval may not fit on a narrow block
+      // (a 0.2 m wide, 15 deg tilted cinder block with yaw +-pi/8); the region is then offered
+      // for a narrower yaw interval about the same direction (half, then a quarter of it), which
+      // is just as conservative for the yaws it states.
+      std::array<double, 2> iv = full;
+      FootHalfspaces fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
+      ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (iv[0] + iv[1]));
+      for (int k = 1; k <= 2 && centres.empty(); ++k) {
+        const double mid = 0.5 * (full[0] + full[1]), half = 0.5 * (full[1] - full[0]) / (1 << k);
+        iv = {mid - half, mid + half};
+        fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
+        centres = footCentreSet(fh, mid);
+      }
       if (centres.empty()) continue;  // the region is smaller than a foot
       SafeRegion region;
       region.plane = seg.fit.plane;
