@@ -85,6 +85,10 @@ bool separatedBy(const std::vector<Eigen::Vector2d>& P, const std::vector<Eigen:
 double polygonDistance(const std::vector<Eigen::Vector2d>& P, const std::vector<Eigen::Vector2d>& Q) {
   if (P.empty() || Q.empty()) return kInf;
   if (P.size() >= 3 && Q.size() >= 3 && !separatedBy(P, Q) && !separatedBy(Q, P)) return 0.0;
+  // A single point inside a convex polygon is at distance 0, not at the distance to its edges
+  // (a stance foot in the middle of a large floor region is within reach of it).
+  if (P.size() == 1 && Q.size() >= 3 && !separatedBy(Q, P)) return 0.0;
+  if (Q.size() == 1 && P.size() >= 3 && !separatedBy(P, Q)) return 0.0;
   double d = kInf;
   for (std::size_t i = 0; i < Q.size(); ++i)
     for (const auto& p : P) d = std::min(d, pointSegmentDistance(p, Q[i], Q[(i + 1) % Q.size()]));

@@ -117,6 +117,22 @@ TEST(Planner, DeadEndGetsAsCloseAsItCan) {
   EXPECT_LT(steps.size(), 6u);  // extra steps cost without bringing the feet closer
 }
 
+TEST(Planner, StanceDeepInsideALargeRegionCanStep) {
+  // Both feet 0.8 m from every edge of one 3 x 2 m floor region, either foot first: the first
+  // step's region is the one under the feet (this once failed as "no region within one step").
+  RegionSet floor;
+  floor.regions.push_back(block(0, 1.5, 0.0, 0.0, 3.0, 2.0));
+  for (const Side first : {Side::Left, Side::Right}) {
+    FootstepProblem p = stance(floor, Eigen::Vector3d(3.5, 0.0, 0.0), 4);
+    p.start_left = foot(Side::Left, 1.2, 0.2);
+    p.start_right = foot(Side::Right, 0.9, 0.0, 0.0, -0.12);
+    p.first_side = first;
+    const PlanOptions o = testOptions();
+    const PlanResult r = planFootsteps(p, o);
+    expectValid(p, r, o);
+  }
+}
+
 TEST(Planner, StartOutsideEveryRegion) {
   RegionSet set;
   set.regions.push_back(block(0, 0.3, 0.0, 0.0, 0.4, 0.6));
