@@ -257,21 +257,6 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
   return 0;
 }
 
-/// The Open3D peer benchmark next to this executable (<build>/bench), if it was built.
-fs::path open3dBenchExecutable() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return {};
-  const fs::path peer = self.parent_path().parent_path() / "bench" / "bench_fusion_open3d";
-  return fs::is_regular_file(peer, ec) ? peer : fs::path{};
-}
-
-std::string shellQuoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 void registerBenchFusion(CLI::App& app, Context& context) {
   struct Args {
     std::string json;
@@ -287,16 +272,13 @@ void registerBenchFusion(CLI::App& app, Context& context) {
   cmd->add_flag("--footfall-only", a->footfall_only, "skip the Open3D peer even when it is built");
   cmd->callback([&context, a] {
     context.action = [a] {
-      const fs::path peer = a->footfall_only ? fs::path{} : open3dBenchExecutable();
+      const fs::path peer = a->footfall_only ? fs::path{} : peerBenchExecutable("bench_fusion_open3d");
       if (!peer.empty()) {
         // The peer executable runs both pipelines on the same frames (Open3D stays out of the
         // library and the CLI).
-        std::string command = shellQuoted(peer.string()) + " --frames " + std::to_string(a->frames) + " --threads " + std::to_string(a->threads);
-        if (!a->json.empty()) command += " --json " + shellQuoted(a->json);
-        std::cout.flush();
-        const int status = std::system(command.c_str());
-        if (status == -1) fail(ErrorCategory::Io, "cannot run '{}'", peer.string());
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+        std::vector<std::string> args{"--frames", std::to_string(a->frames), "--threads", std::to_string(a->threads)};
+        if (!a->json.empty()) args.insert(args.end(), {"--json", a->json});
+        return runPeerBench(peer, args);
       }
       if (!a->footfall_only)
         log().warn("bench fusion: the Open3D peer (bench/bench_fusion_open3d) is not built (libopen3d-dev); footfall only");

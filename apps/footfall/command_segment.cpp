@@ -211,21 +211,6 @@ void registerEvalRegions(CLI::App& app, Context& context) {
   });
 }
 
-/// The PCL peer benchmark next to this executable (<build>/bench), if it was built.
-fs::path pclBenchExecutable() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return {};
-  const fs::path peer = self.parent_path().parent_path() / "bench" / "bench_segmentation_pcl";
-  return fs::is_regular_file(peer, ec) ? peer : fs::path{};
-}
-
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 void registerBenchSegmentation(CLI::App& app, Context& context) {
   struct Args {
     std::string json;
@@ -242,17 +227,13 @@ void registerBenchSegmentation(CLI::App& app, Context& context) {
   cmd->add_flag("--footfall-only", a->footfall_only, "skip the PCL peer even when it is built");
   cmd->callback([&context, a] {
     context.action = [a] {
-      const fs::path peer = a->footfall_only ? fs::path{} : pclBenchExecutable();
+      const fs::path peer = a->footfall_only ? fs::path{} : peerBenchExecutable("bench_segmentation_pcl");
       if (!peer.empty()) {
         // The peer executable runs both pipelines interleaved on the same scene (PCL's headers
         // stay out of the library and the CLI).
-        std::string command = shellQuote(peer.string()) + " --repeats " + std::to_string(a->repeats) + " --threads " +
-                              std::to_string(a->threads);
-        if (!a->json.empty()) command += " --json " + shellQuote(a->json);
-        std::cout.flush();
-        const int status = std::system(command.c_str());
-        if (status == -1) fail(ErrorCategory::Io, "cannot run '{}'", peer.string());
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+        std::vector<std::string> args{"--repeats", std::to_string(a->repeats), "--threads", std::to_string(a->threads)};
+        if (!a->json.empty()) args.insert(args.end(), {"--json", a->json});
+        return runPeerBench(peer, args);
       }
       if (!a->footfall_only)
         log().warn("bench segmentation: the PCL peer (bench/bench_segmentation_pcl) is not built (libpcl-dev, scripts/install-deps.sh "
