@@ -4,6 +4,8 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <map>
+#include <tuple>
 
 #include <Eigen/LU>
 #include <fmt/format.h>
@@ -147,23 +149,104 @@ Eigen::Vector2d Formulation::goalTarget(Side side) const {
   return {goal.x() - std::sin(goal.z()) * h, goal.y() + std::cos(goal.z()) * h};
 }
 
-std::vector<int> Formulation::successorsOf(const std::vector<int>& from) const {
+namespace {
+std::vector<int> unionOf(const std::vector<RegionInfo>& regions, const std::vector<int>& from,
+                         const std::array<std::vector<int>, 2> RegionInfo::*rel, int side) {
   std::vector<char> mark(regions.size(), 0);
   for (int r : from)
-    for (int t : regions[static_cast<std::size_t>(r)].successors) mark[static_cast<std::size_t>(t)] = 1;
+    for (int t : (regions[static_cast<std::size_t>(r)].*rel)[static_cast<std::size_t>(side)]) mark[static_cast<std::size_t>(t)] = 1;
   std::vector<int> out;
   for (std::size_t i = 0; i < mark.size(); ++i)
     if (mark[i]) out.push_back(static_cast<int>(i));
   return out;
+}
+int sideIndex(Side s) { return s == Side::Left ? 0 : 1; }
+}  // namespace
+
+std::vector<int> Formulation::successorsOf(const std::vector<int>& from, int k) const {
+  return unionOf(regions, from, &RegionInfo::successors, sideIndex(sideOf(k)));
+}
+
+std::vector<int> Formulation::predecessorsOf(const std::vector<int>& to, int k) const {
+  return unionOf(regions, to, &RegionInfo::predecessors, sideIndex(sideOf(k)));
 }
 
 std::vector<int> Formulation::allowedRegions(int k) const {
   std::vector<int> cur;
   for (const auto& r : regions)
     if (r.from_stance) cur.push_back(r.index);
-  for (int j = 2; j <= k; ++j) cur = successorsOf(cur);
+  for (int j = 2; j <= k; ++j) cur = successorsOf(cur, j);
   return cur;
 }
+
+namespace {
+
+// Convex polygon containing the reachability lens of a left swing foot in the stance frame
+// (mirror y for a right one): the two corners where the circles cross and, along each circle's
+// arc inside the other, the vertices of a circumscribed polygon (tangents at equal angle steps
+// meet at radius r / cos(step / 2)), so the lens lies inside it.
+std::vector<Eigen::Vector2d> lensPolygon(const std::array<Circle, 2>& circles) {
+  const Circle& c0 = circles[0];
+  const Circle& c1 = circles[1];
+  const Eigen::Vector2d d = c1.centre - c0.centre;
+  const double L = d.norm();
+  const double a = (c0.radius * c0.radius - c1.radius * c1.radius + L * L) / (2 * L);
+  const double h = std::sqrt(std::max(0.0, c0.radius * c0.radius - a * a));
+  const Eigen::Vector2d mid = c0.centre + a * d / L;
+  const Eigen::Vector2d perp(-d.y() / L, d.x() / L);
+  const std::array<Eigen::Vector2d, 2> corners{mid + h * perp, mid - h * perp};
+  std::vector<Eigen::Vector2d> pts(corners.begin(), corners.end());
+  constexpr int kPieces = 16;
+  for (int i = 0; i < 2; ++i) {
+    const Circle& c = circles[static_cast<std::size_t>(i)];
+    const Circle& o = circles[static_cast<std::size_t>(1 - i)];
+    double t0 = std::atan2(corners[0].y() - c.centre.y(), corners[0].x() - c.centre.x());
+    double t1 = std::atan2(corners[1].y() - c.centre.y(), corners[1].x() - c.centre.x());
+    if (t1 < t0) t1 += 2 * kPi;
+    // The arc inside the other circle is the one whose middle lies inside it.
+    const double tm = 0.5 * (t0 + t1);
+    if ((c.centre + c.radius * Eigen::Vector2d(std::cos(tm), std::sin(tm)) - o.centre).norm() > o.radius) {
+      std::swap(t0, t1);
+      t1 += 2 * kPi;
+    }
+    const double step = (t1 - t0) / kPieces;
+    const double r = c.radius / std::cos(0.5 * step);
+    for (int k = 0; k < kPieces; ++k) {
+      const double t = t0 + (k + 0.5) * step;
+      pts.push_back(c.centre + r * Eigen::Vector2d(std::cos(t), std::sin(t)));
+    }
+  }
+  return convexHull(std::move(pts));
+}
+
+// Convex polygon containing every world displacement of a swing foot of side `sign` (+1 left,
+// -1 right) whose stance yaw lies in [lo, hi]: the lens polygon rotated by yaws at equal steps,
+// with each vertex's sweep between two of them covered by the tangents' meeting point.
+std::vector<Eigen::Vector2d> rotatedLens(const std::vector<Eigen::Vector2d>& lens, double sign, double lo, double hi) {
+  const int steps = std::max(1, static_cast<int>(std::ceil((hi - lo) / 0.05)));
+  const double step = (hi - lo) / steps;
+  std::vector<Eigen::Vector2d> pts;
+  for (int j = 0; j <= 2 * steps; ++j) {
+    const double t = lo + 0.5 * step * j;
+    const double scale = j % 2 == 1 ? 1.0 / std::cos(0.5 * step) : 1.0;
+    const double c = std::cos(t) * scale, s = std::sin(t) * scale;
+    for (const auto& p : lens) {
+      const Eigen::Vector2d q(p.x(), sign * p.y());
+      pts.emplace_back(c * q.x() - s * q.y(), s * q.x() + c * q.y());
+    }
+  }
+  return convexHull(std::move(pts));
+}
+
+std::vector<Eigen::Vector2d> minkowskiSum(const std::vector<Eigen::Vector2d>& A, const std::vector<Eigen::Vector2d>& B) {
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(A.size() * B.size());
+  for (const auto& a : A)
+    for (const auto& b : B) pts.push_back(a + b);
+  return convexHull(std::move(pts));
+}
+
+}  // namespace
 
 Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& options) {
   problem.validate();
@@ -210,16 +293,6 @@ Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& 
   const double r2 = (half * half + d2 * d2) / (2 * d2);
   f.circles[0] = {Eigen::Vector2d(xc, lim.width_min_m + r1), r1};
   f.circles[1] = {Eigen::Vector2d(xc, lim.width_max_m - r2), r2};
-  // Farthest point of the lens from the stance foot: on one circle's boundary inside the other.
-  for (int i = 0; i < 2; ++i)
-    for (int t = 0; t < 3600; ++t) {
-      const Circle& c = f.circles[static_cast<std::size_t>(i)];
-      const Circle& o = f.circles[static_cast<std::size_t>(1 - i)];
-      const double a = 2 * kPi * t / 3600;
-      const Eigen::Vector2d p = c.centre + c.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
-      if ((p - o.centre).norm() <= o.radius + 1e-9) f.reach_max = std::max(f.reach_max, p.norm());
-    }
-  f.reach_max += 1e-3;  // covers the sampling of the boundary
   const int sides = cfg.model.polygon_sides;
   f.facet_factor = std::cos(kPi / sides);
   for (int m = 0; m < sides; ++m) f.directions.emplace_back(std::cos(2 * kPi * m / sides), std::sin(2 * kPi * m / sides));
@@ -295,20 +368,7 @@ Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& 
     f.regions.push_back(std::move(ri));
   }
 
-  // Which region can follow which: convex-polygon distance within the lens's reach and
-  // compatible heights (a relaxation of the true step constraints, so no feasible plan is cut).
   for (auto& r : f.regions) r.xy_hull = convexHull(r.xy_vertices);
-  const std::vector<Eigen::Vector2d> stance_pt{f.stance.position.head<2>()};
-  for (auto& r : f.regions) {
-    const bool near = polygonDistance(stance_pt, r.xy_hull) <= f.reach_max + 1e-6;
-    const bool height = r.z_max >= f.stance.position.z() - f.step_down - 1e-9 && r.z_min <= f.stance.position.z() + f.step_up + 1e-9;
-    r.from_stance = near && height;
-  }
-  for (auto& from : f.regions)
-    for (const auto& r : f.regions) {
-      const bool height = r.z_max >= from.z_min - f.step_down - 1e-9 && r.z_min <= from.z_max + f.step_up + 1e-9;
-      if (height && polygonDistance(from.xy_hull, r.xy_hull) <= f.reach_max + 1e-6) from.successors.push_back(r.index);
-    }
 
   // Current feet outside every region are allowed (they are fixed), but worth a warning.
   for (const Footstep* foot : {&problem.start_left, &problem.start_right}) {
@@ -370,6 +430,44 @@ Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& 
       f.cos_hull[static_cast<std::size_t>(a * K + b)] = hullRows(pc);
       f.sin_hull[static_cast<std::size_t>(a * K + b)] = hullRows(ps);
     }
+
+  // Which region can follow which, by the side of the foot that steps: some point of the next
+  // region must lie in some point of this region plus the reachability lens rotated by a yaw
+  // this region allows (a convex superset of the model's reach, which lies inside the true lens:
+  // docs/planner.md), and the heights must be compatible. A relaxation of the step constraints,
+  // so no feasible plan is cut; it narrows the regions each step may use and the hulls over them.
+  const std::vector<Eigen::Vector2d> lens = lensPolygon(f.circles);
+  constexpr double kReachTol = 1e-4;
+  {
+    const double sign = f.first_side == Side::Left ? 1.0 : -1.0;
+    const auto reach = rotatedLens(lens, sign, f.stance_yaw, f.stance_yaw);
+    std::vector<Eigen::Vector2d> from;
+    for (const auto& p : reach) from.push_back(p + f.stance.position.head<2>());
+    for (auto& r : f.regions) {
+      const bool near = polygonDistance(from, r.xy_hull) <= kReachTol;
+      const bool height = r.z_max >= f.stance.position.z() - f.step_down - 1e-9 && r.z_min <= f.stance.position.z() + f.step_up + 1e-9;
+      r.from_stance = near && height;
+    }
+  }
+  std::map<std::tuple<double, double, int>, std::vector<Eigen::Vector2d>> lens_cache;
+  for (auto& from : f.regions) {
+    // The predecessor's yaw lies in its region's yaw range and in the rotation domain.
+    const double lo = std::max(from.yaw_min, f.breaks.front()), hi = std::min(from.yaw_max, f.breaks.back());
+    if (lo > hi) continue;
+    for (int side = 0; side < 2; ++side) {
+      auto& swept = lens_cache[{lo, hi, side}];
+      if (swept.empty()) swept = rotatedLens(lens, side == 0 ? 1.0 : -1.0, lo, hi);
+      const auto reach = minkowskiSum(from.xy_hull, swept);
+      for (auto& r : f.regions) {
+        const bool height = r.z_max >= from.z_min - f.step_down - 1e-9 && r.z_min <= from.z_max + f.step_up + 1e-9;
+        if (height && polygonDistance(reach, r.xy_hull) <= kReachTol) {
+          from.successors[static_cast<std::size_t>(side)].push_back(r.index);
+          r.predecessors[static_cast<std::size_t>(side)].push_back(from.index);
+        }
+      }
+    }
+  }
+
   return f;
 }
 

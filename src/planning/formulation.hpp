@@ -26,8 +26,10 @@ struct RegionInfo {
   double z_min = 0, z_max = 0;                   ///< plane height range over the polytope
   Eigen::Vector2d box_min, box_max;              ///< xy bounding box
   std::vector<Eigen::Vector2d> xy_hull;          ///< counter-clockwise convex hull of xy_vertices
-  bool from_stance = false;                      ///< can host step 1 (within one step of the stance foot)
-  std::vector<int> successors;                   ///< regions that can host the next step after this one
+  bool from_stance = false;                      ///< can host step 1 (reachable from the stance foot)
+  /// Regions that can host the next step after this one, by the side of that step (0 left,
+  /// 1 right), and regions that can host the previous step before this one, by this step's side.
+  std::array<std::vector<int>, 2> successors, predecessors;
 };
 
 /// Rows of a small convex polygon {v : N v <= h} (2D) in some pair of coordinates.
@@ -54,7 +56,6 @@ struct Formulation {
   // --- robot limits ---
   double width_nominal = 0.26;
   double yaw_out = 0, yaw_in = 0, step_up = 0, step_down = 0;
-  double reach_max = 0;  ///< bound on |step displacement| (farthest point of the reachability lens)
 
   // --- reachability: two circles, each replaced by an inscribed polygon ---
   std::array<Circle, 2> circles;
@@ -92,8 +93,10 @@ struct Formulation {
   const Halfplanes& sinHull(int lo, int hi) const { return sin_hull[static_cast<std::size_t>(lo * segments() + hi)]; }
   /// Regions step k may use when nothing else is fixed (forward propagation from the stance).
   std::vector<int> allowedRegions(int k) const;
-  /// Regions that can follow any of `from` (sorted, unique).
-  std::vector<int> successorsOf(const std::vector<int>& from) const;
+  /// Regions step k can use when step k-1 uses one of `from` (sorted, unique).
+  std::vector<int> successorsOf(const std::vector<int>& from, int k) const;
+  /// Regions step k-1 can use when step k uses one of `to` (sorted, unique).
+  std::vector<int> predecessorsOf(const std::vector<int>& to, int k) const;
 };
 
 /// Builds the formulation; throws Error(Input) for invalid problems. Regions that are empty or

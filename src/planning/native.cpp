@@ -1,6 +1,7 @@
 #include "native.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -220,20 +221,28 @@ class Search {
     return s;
   }
 
-  // Regions each step may use at a node: fixed ones, else successors of the previous step's set.
+  // Regions each step may use at a node: fixed ones, else those reachable from the previous
+  // step's set (forward from the stance foot) and able to reach the next step's set (backward
+  // from the last step), so fixing any step narrows the steps on both sides of it.
   std::optional<std::vector<std::vector<int>>> nodeAllowed(const Subproblem& s, const std::vector<int>& region) const {
-    std::vector<std::vector<int>> out;
-    std::vector<int> prev;
+    std::vector<std::vector<int>> out(static_cast<std::size_t>(s.n));
     for (int k = 1; k <= s.n; ++k) {
-      std::vector<int> cand = k == 1 ? s.allowed[0] : f_.successorsOf(prev);
+      auto& cand = out[static_cast<std::size_t>(k - 1)];
+      cand = k == 1 ? s.allowed[0] : f_.successorsOf(out[static_cast<std::size_t>(k - 2)], k);
       const int r = region[static_cast<std::size_t>(k - 1)];
       if (r >= 0) {
         if (!std::binary_search(cand.begin(), cand.end(), r)) return std::nullopt;
         cand = {r};
       }
       if (cand.empty()) return std::nullopt;
-      out.push_back(cand);
-      prev = out.back();
+    }
+    for (int k = s.n - 1; k >= 1; --k) {
+      auto& cand = out[static_cast<std::size_t>(k - 1)];
+      const auto pred = f_.predecessorsOf(out[static_cast<std::size_t>(k)], k + 1);
+      std::vector<int> both;
+      std::set_intersection(cand.begin(), cand.end(), pred.begin(), pred.end(), std::back_inserter(both));
+      if (both.empty()) return std::nullopt;
+      cand = std::move(both);
     }
     return out;
   }

@@ -232,6 +232,54 @@ TEST(Planner, RotationApproximationNeverExceedsTrueReach) {
   EXPECT_GT(rejected, 50);
 }
 
+TEST(Planner, RegionPruningKeepsEveryStepTheModelAccepts) {
+  // Two small regions that just fit a foot (2 mm of play, 1 cm of yaw) around random steps the
+  // model accepts, the second anywhere in the reach of the first: the planner prunes region
+  // pairs by a superset of the rotated reachability lens, so it must still find a plan at most
+  // as expensive as those steps.
+  PlanOptions opt = testOptions();
+  const FootConfig foot_cfg{};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double xc = 0.5 * (opt.robot.step.forward_max_m - opt.robot.step.backward_max_m);
+  auto tight = [&](int id, const Footstep& s) {
+    const double ex = 0.5 * foot_cfg.contact_length_m + 0.02, ey = 0.5 * foot_cfg.contact_width_m + 0.04;
+    SafeRegion r = blockRegion(id, s.position.x(), s.position.y(), 0.0, 2 * ex, 2 * ey, 0, 0, s.yaw_rad - 0.005, s.yaw_rad + 0.005,
+                               foot_cfg);
+    // Keep only 2 mm of play around the foot centre.
+    r.b << s.position.x() + 0.002, -(s.position.x() - 0.002), s.position.y() + 0.002, -(s.position.y() - 0.002),
+        s.yaw_rad + 0.005, -(s.yaw_rad - 0.005);
+    return r;
+  };
+  int tried = 0;
+  for (int trial = 0; trial < 400 && tried < 60; ++trial) {
+    std::vector<Footstep> steps(2);
+    steps[0] = foot(Side::Left, 0.3 * u(rng), 0.26 + 0.1 * u(rng), 0.0, 0.19 + 0.19 * u(rng));
+    const double yaw1 = steps[0].yaw_rad - 0.2 - 0.19 * u(rng);
+    steps[1] = foot(Side::Right, 0, 0, 0, yaw1);
+    steps[1].position.head<2>() =
+        steps[0].position.head<2>() + Eigen::Rotation2Dd(steps[0].yaw_rad) * Eigen::Vector2d(xc + 0.3 * u(rng), -(0.28 + 0.11 * u(rng)));
+    RegionSet set;
+    set.regions.push_back(tight(0, steps[0]));
+    set.regions.push_back(tight(1, steps[1]));
+    steps[0].region_id = 0;
+    steps[1].region_id = 1;
+    FootstepProblem p = stance(set, Eigen::Vector3d(0, 0, 0), 2);
+    p.start_right = foot(Side::Right, 0.0, 0.0);
+    p.start_left = foot(Side::Left, 0.0, 0.26);
+    p.first_side = Side::Left;
+    const Eigen::Vector2d mid = 0.5 * (steps[0].position.head<2>() + steps[1].position.head<2>());
+    p.goal_xy_yaw = Eigen::Vector3d(mid.x(), mid.y(), 0.5 * (steps[0].yaw_rad + yaw1));
+    const auto cost = evaluatePlanCost(p, opt, steps);
+    if (!cost) continue;
+    ++tried;
+    const PlanResult r = planFootsteps(p, opt);
+    ASSERT_EQ(r.status, PlanStatus::Optimal) << "trial " << trial << ": " << r.reason;
+    EXPECT_LE(r.objective, *cost * (1 + 1e-4) + 1e-6) << "trial " << trial;
+  }
+  EXPECT_GE(tried, 30);
+}
+
 TEST(Planner, WarmStartFromShiftedPlanKeepsTheOptimum) {
   PlanOptions opt = testOptions();
   FootstepProblem p = randomBlockProblem(4, 5, 12, opt.robot);
