@@ -140,6 +140,7 @@ void registerPlanCommands(CLI::App& app, Context& context) {
   cmd->add_option("--problems", bargs->problems, "number of random problems")->default_val(50);
   cmd->add_option("--seed", bargs->seed, "first seed")->default_val(1);
   cmd->add_option("--footsteps", bargs->footsteps_total, "N: planned steps + the two current feet")->default_val(8);
+  cmd->add_option("--footsteps-max", bargs->footsteps_total_max, "vary N over --footsteps..this by seed (default: fixed N)");
   cmd->add_option("--max-regions", bargs->max_regions, "regions per problem: 3..this")->default_val(20);
   cmd->add_option("--solvers", *solvers, "comma-separated subset of native,bonmin,cbc,astar");
   cmd->add_option("--time-limit-ms", bargs->time_limit_s, "per solve (ms)")->default_val(10000);

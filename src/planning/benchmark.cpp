@@ -40,6 +40,8 @@ double threadCpuMs() {
 Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& robot, const PlanningConfig& config) {
   if (opt.problems < 1) fail(ErrorCategory::Input, "--problems must be >= 1");
   if (opt.footsteps_total < 3) fail(ErrorCategory::Input, "N (footsteps incl. the current two) must be >= 3");
+  if (opt.footsteps_total_max != 0 && opt.footsteps_total_max < opt.footsteps_total)
+    fail(ErrorCategory::Input, "the largest N ({}) must be >= N ({})", opt.footsteps_total_max, opt.footsteps_total);
   if (opt.min_regions < 2 || opt.max_regions < opt.min_regions) fail(ErrorCategory::Input, "need 2 <= min_regions <= max_regions");
   struct Run {
     std::vector<double> times, cpu;
@@ -54,7 +56,10 @@ Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& 
   for (int i = 0; i < opt.problems; ++i) {
     const std::uint64_t seed = opt.seed + static_cast<std::uint64_t>(i);
     const int regions = opt.min_regions + static_cast<int>(seed % static_cast<std::uint64_t>(opt.max_regions - opt.min_regions + 1));
-    const FootstepProblem p = randomBlockProblem(seed, opt.footsteps_total - 2, regions, robot);
+    const int n_total = opt.footsteps_total_max > opt.footsteps_total
+                            ? opt.footsteps_total + static_cast<int>(seed % static_cast<std::uint64_t>(opt.footsteps_total_max - opt.footsteps_total + 1))
+                            : opt.footsteps_total;
+    const FootstepProblem p = randomBlockProblem(seed, n_total - 2, regions, robot);
     std::map<std::string, PlanResult> per;
     for (const auto& solver : opt.solvers) {
       PlanOptions po;
@@ -84,7 +89,7 @@ Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& 
       if (n != per.end() && r.hasPlan() && n->second.status == PlanStatus::Optimal)
         runs[solver].ratio_vs_native.push_back(r.objective / n->second.objective);
     }
-    Json pj = {{"seed", seed}, {"regions", regions}};
+    Json pj = {{"seed", seed}, {"regions", regions}, {"N", n_total}};
     for (const auto& [solver, r] : per)
       pj[solver] = {{"status", toString(r.status)}, {"objective", r.objective}, {"ms", r.solve_time_ms},
                     {"cpu_ms", runs[solver].cpu.back()}, {"nodes", r.nodes}};
@@ -92,6 +97,7 @@ Json runPlannerBenchmark(const PlannerBenchmarkOptions& opt, const RobotConfig& 
     results.push_back(std::move(per));
   }
   Json out = {{"problems", opt.problems}, {"seed", opt.seed}, {"N", opt.footsteps_total},
+              {"N_max", std::max(opt.footsteps_total, opt.footsteps_total_max)},
               {"regions", {opt.min_regions, opt.max_regions}}, {"rotation_segments", config.rotation_segments},
               {"time_limit_s", opt.time_limit_s}};
   Json solvers = Json::object();

@@ -15,6 +15,7 @@ struct PlannerBenchmarkOptions {
   int problems = 50;
   std::uint64_t seed = 1;
   int footsteps_total = 8;         ///< N = planned steps + the two current feet
+  int footsteps_total_max = 0;     ///< > footsteps_total: N varies over footsteps_total..this by seed
   int min_regions = 3, max_regions = 20;
   std::vector<std::string> solvers = {"native", "bonmin", "cbc", "astar"};
   double time_limit_s = 10.0;      ///< per problem and solver
