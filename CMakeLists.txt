@@ -62,6 +62,7 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/configs
 add_subdirectory(apps/footfall)
 
 if(FOOTFALL_BUILD_TESTS)
+  add_subdirectory(apps/report_probe)
   enable_testing()
   add_subdirectory(tests)
 endif()

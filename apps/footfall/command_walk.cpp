@@ -45,8 +45,7 @@ int runBatchWalks(const WalkArgs& args) {
   const auto courses = closedloop::parseNameList(args.courses.empty() ? config.sim.course : args.courses, "--courses");
   const auto seeds = closedloop::parseSeedList(args.seeds.empty() ? std::to_string(config.sim.seed) : args.seeds);
   const auto perceptions = closedloop::parseNameList(args.perceptions.empty() ? args.perception : args.perceptions, "--perceptions");
-  for (const auto& p : perceptions)
-    if (p != "stereo" && p != "gt") fail(ErrorCategory::Input, "unknown perception '{}' (available: stereo, gt)", p);
+  for (const auto& p : perceptions) closedloop::requirePerceptionMode(p);
   const auto runs = closedloop::batchRuns(courses, seeds, perceptions);
   closedloop::BatchOptions options;
   options.config = config;
@@ -119,7 +118,7 @@ void registerWalkCommands(CLI::App& app, Context& context) {
   addConfigOptions(*walk, args->sources);
   walk->add_option("--course", args->course, "course preset (configs/courses/<name>.yaml) or YAML path [uneven-gaps]");
   walk->add_option("--seed", args->seed, "random seed (textures, noise, drift, random courses)")->check(CLI::NonNegativeNumber);
-  walk->add_option("--perception", args->perception, "stereo | gt")->check(CLI::IsMember({"stereo", "gt"}))->default_str("stereo");
+  walk->add_option("--perception", args->perception, "stereo | lidar | gt")->check(CLI::IsMember(closedloop::perceptionModes()))->default_str("stereo");
   walk->add_option("--out", args->out, "output folder")->default_str("out/walk");
   walk->add_option("--goal", args->goal, "navigation goal x,y,yaw (default: 1 m beyond the farthest region)")
       ->delimiter(',')

@@ -286,7 +286,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
           ++failures_standing;
         }
         if (waiting_for_map) {
-          if (waiting_since_s < 0) waiting_since_s = t;
+          if (waiting_since_s < 0) waiting_since_s = std::max(t, perception.warmupTime());
           if (t - waiting_since_s > cfg.max_wait_for_map_s) {
             result.halt_reason = fmt::format("no steppable terrain seen after waiting {:.1f} s", t - waiting_since_s);
             result.replans.push_back(std::move(ev));

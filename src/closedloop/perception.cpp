@@ -52,6 +52,16 @@ Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_ds
   return out;
 }
 
+GridGeometry mapWindow(const Eigen::Isometry3d& T_estimate_camera, const fusion::FusionConfig& fusion, double resolution_m) {
+  const Eigen::Vector3d camera = T_estimate_camera.translation();
+  const Eigen::Vector3d axis = T_estimate_camera.linear().col(2);
+  Eigen::Vector2d ahead(axis.x(), axis.y());
+  ahead = ahead.norm() > 1e-6 ? ahead.normalized() : Eigen::Vector2d::UnitX();
+  const Eigen::Vector2d centre = camera.head<2>() + fusion.window_ahead_m * ahead;
+  const double hx = 0.5 * fusion.volume_size_m[0], hy = 0.5 * fusion.volume_size_m[1];
+  return GridGeometry::covering(centre.x() - hx, centre.x() + hx, centre.y() - hy, centre.y() + hy, resolution_m);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 GroundTruthPerception::GroundTruthPerception(const sim::World& world, const SimRobot& robot, const Config& config, Profiler& profiler)
@@ -115,14 +125,7 @@ std::shared_ptr<const Heightmap> GroundTruthPerception::snapshot() {
   seen.frame = "humanoid";
   // The same footprint as the fusion window (config.fusion), so that segmentation works on maps
   // of the same size whatever the perception.
-  const Eigen::Vector3d camera = T_estimate_world_ * last_camera_world_.translation();
-  const Eigen::Vector3d axis = (T_estimate_world_.linear() * last_camera_world_.linear()).col(2);
-  Eigen::Vector2d ahead(axis.x(), axis.y());
-  ahead = ahead.norm() > 1e-6 ? ahead.normalized() : Eigen::Vector2d::UnitX();
-  const Eigen::Vector2d centre = camera.head<2>() + config_.fusion.window_ahead_m * ahead;
-  const double hx = 0.5 * config_.fusion.volume_size_m[0], hy = 0.5 * config_.fusion.volume_size_m[1];
-  const GridGeometry window = GridGeometry::covering(centre.x() - hx, centre.x() + hx, centre.y() - hy, centre.y() + hy,
-                                                     truth_.geometry.resolution_m);
+  const GridGeometry window = mapWindow(T_estimate_world_ * last_camera_world_, config_.fusion, truth_.geometry.resolution_m);
   return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, window));
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "footfall/closedloop/lidar_perception.hpp"
 #include "footfall/closedloop/perception.hpp"
 #include "footfall/closedloop/sim_robot.hpp"
 #include "footfall/core/error.hpp"
@@ -85,15 +86,23 @@ autonomy::LoopStages makeLoopStages(const Config& config) {
   return stages;
 }
 
+void requirePerceptionMode(const std::string& mode) {
+  for (const auto& m : perceptionModes())
+    if (m == mode) return;
+  std::string names;
+  for (const auto& m : perceptionModes()) names += (names.empty() ? "" : ", ") + m;
+  fail(ErrorCategory::Input, "unknown perception '{}' (available: {})", mode, names);
+}
+
 SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& options) {
   const Config& cfg = options.config;
-  if (options.perception != "stereo" && options.perception != "gt")
-    fail(ErrorCategory::Input, "unknown perception '{}' (available: stereo, gt)", options.perception);
+  requirePerceptionMode(options.perception);
   sim::World world(course);
   SimRobot robot(cfg.robot, cfg.sim, world, course.start_xy, course.start_yaw_rad);
   Profiler perception_profiler;
   std::unique_ptr<autonomy::Perception> perception;
   if (options.perception == "stereo") perception = std::make_unique<StereoPerception>(world, robot, cfg, perception_profiler);
+  else if (options.perception == "lidar") perception = std::make_unique<LidarPerception>(world, robot, cfg, perception_profiler);
   else perception = std::make_unique<GroundTruthPerception>(world, robot, cfg, perception_profiler);
 
   autonomy::WalkOptions walk_options;
@@ -197,8 +206,22 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   const Heightmap truth_world = sim::groundTruthHeightmap(world.staticScene(), course_grid, cfg.sim.threads);
   rec.ground_truth = transformHeightmap(truth_world, T_HW_world, rec.heightmap.geometry);
   if (w.final_regions) rec.regions = *w.final_regions;
+  // The LIDAR map of the same walk beside every run (the paper's reference, Fig. 4-5): the
+  // laser's lines over the whole walk, registered through the same state estimate.
+  {
+    Profiler lidar_profiler;
+    LidarPerception lidar_walk(world, robot, cfg, lidar_profiler);
+    auto* lidar = dynamic_cast<LidarPerception*>(perception.get());
+    if (!lidar) {
+      lidar_walk.advanceTo(w.sim_time_s);
+      lidar = &lidar_walk;
+    }
+    rec.lidar = transformHeightmap(lidar->accumulated(), Eigen::Isometry3d::Identity(), rec.heightmap.geometry);
+    m.extra["lidar_points"] = lidar->pointCount();
+  }
   const eval::GridMask mask = eval::mapErrorMask(rec.heightmap.geometry, rec.regions);
   m.map_error_m = toSummary(eval::heightErrorStats(rec.heightmap, *rec.ground_truth, &mask));
+  m.lidar_map_error_m = toSummary(eval::heightErrorStats(*rec.lidar, *rec.ground_truth, &mask));
 
   for (const auto& p : robot.trajectory()) rec.trajectory.push_back(sample(p.time_s, p.T_world_pelvis));
   const double rate = cfg.sim.camera.rate_hz;

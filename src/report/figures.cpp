@@ -341,9 +341,11 @@ std::vector<Figure> renderFigures(const io::RunRecord& rec, const FigureOptions&
   const std::string source = rec.metrics.perception.empty() ? std::string("perception") : rec.metrics.perception;
   if (rec.ground_truth) {
     figures.push_back(differenceMap(rec, rec.heightmap, *rec.ground_truth, source, "map_error_" + source + ".png", o));
-    if (rec.lidar) figures.push_back(differenceMap(rec, *rec.lidar, *rec.ground_truth, "lidar", "map_error_lidar.png", o));
+    // A LIDAR walk's own map is already the first pair of figures.
+    const bool lidar_beside = rec.lidar && source != "lidar";
+    if (lidar_beside) figures.push_back(differenceMap(rec, *rec.lidar, *rec.ground_truth, "lidar", "map_error_lidar.png", o));
     figures.push_back(histogram(rec, rec.heightmap, *rec.ground_truth, source, "height_error_histogram_" + source + ".png", o));
-    if (rec.lidar)
+    if (lidar_beside)
       figures.push_back(histogram(rec, *rec.lidar, *rec.ground_truth, "lidar", "height_error_histogram_lidar.png", o));
   }
   const auto stages = stageLatencies(rec);

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "browser/chromium.hpp"
+#include "browser/report_page.hpp"
 #include "common/test_data.hpp"
 #include "footfall/report/report_html.hpp"
 #include "report/synthetic_run.hpp"
@@ -17,31 +17,6 @@ using namespace footfall;
 using Json = nlohmann::json;
 
 namespace {
-
-std::vector<std::uint8_t> fromBase64(const std::string& s) {
-  auto val = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
-  std::vector<std::uint8_t> out;
-  unsigned acc = 0;
-  int bits = 0;
-  for (char c : s) {
-    const int v = val(c);
-    if (v < 0) continue;
-    acc = (acc << 6) | static_cast<unsigned>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out.push_back(static_cast<std::uint8_t>((acc >> bits) & 0xFF));
-    }
-  }
-  return out;
-}
 
 struct Coverage {
   double non_background = 0.0;  ///< fraction of pixels that differ from the clear colour
@@ -65,49 +40,6 @@ Coverage analyse(const cv::Mat& img, const cv::Rect& roi) {
   return c;
 }
 
-class ReportPage {
- public:
-  ReportPage(const std::filesystem::path& dir, const std::filesystem::path& html)
-      : browser_(test::chromiumPath(), dir / "profile", dir / "chromium.log") {
-    const Json target = browser_.send("Target.createTarget", {{"url", "about:blank"}});
-    session_ = browser_.send("Target.attachToTarget", {{"targetId", target.at("targetId")}, {"flatten", true}}).at("sessionId");
-    for (const char* domain : {"Runtime.enable", "Log.enable", "Page.enable", "Network.enable"}) browser_.send(domain, {}, session_);
-    browser_.send("Emulation.setDeviceMetricsOverride",
-                  {{"width", 1280}, {"height", 800}, {"deviceScaleFactor", 1}, {"mobile", false}}, session_);
-    const auto t0 = std::chrono::steady_clock::now();
-    browser_.send("Page.navigate", {{"url", "file://" + html.string()}}, session_);
-    loaded_ = browser_.waitForEvent("Page.loadEventFired", 60.0);
-    // The viewer sets window.footfallViewer.ready once the scene is built and drawn.
-    for (int i = 0; i < 600 && !(ready_ = evaluate("!!(window.footfallViewer && window.footfallViewer.ready)").get<bool>()); ++i)
-      ::usleep(100000);
-    open_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-
-  bool loaded() const { return loaded_; }
-  bool ready() const { return ready_; }
-  double openSeconds() const { return open_s_; }
-  const std::vector<std::string>& problems() const { return browser_.problems; }
-
-  Json evaluate(const std::string& expression) {
-    const Json r = browser_.send("Runtime.evaluate", {{"expression", expression}, {"returnByValue", true}, {"awaitPromise", true}}, session_);
-    if (r.contains("exceptionDetails")) throw std::runtime_error("page script failed: " + r.at("exceptionDetails").dump());
-    return r.at("result").value("value", Json());
-  }
-
-  cv::Mat screenshot() {
-    const Json r = browser_.send("Page.captureScreenshot", {{"format", "png"}}, session_);
-    const std::vector<std::uint8_t> png = fromBase64(r.at("data").get<std::string>());
-    return cv::imdecode(png, cv::IMREAD_COLOR);
-  }
-
- private:
-  test::Chromium browser_;
-  std::string session_;
-  bool loaded_ = false;
-  bool ready_ = false;
-  double open_s_ = 0.0;
-};
-
 }  // namespace
 
 TEST(ReportBrowser, OpensOfflineDrawsTerrainAndStepsTheTimeline) {
@@ -118,7 +50,7 @@ TEST(ReportBrowser, OpensOfflineDrawsTerrainAndStepsTheTimeline) {
   report::writeReport(rec, dir);
   const auto html = std::filesystem::absolute(dir / "report.html");
 
-  ReportPage page(dir, html);
+  test::ReportPage page(dir, html);
   ASSERT_TRUE(page.loaded()) << "the page never fired its load event";
   for (const auto& p : page.problems()) ADD_FAILURE() << "page problem while loading: " << p;
   ASSERT_TRUE(page.ready()) << "the viewer never became ready";

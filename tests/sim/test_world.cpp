@@ -233,7 +233,7 @@ TEST(Lidar, SweepOverFlatGroundGivesAFlatHeightmap) {
       }
   const double mean = sum / n, rms = std::sqrt(sq / n);
   EXPECT_NEAR(mean, 0.0, 0.005);
-  EXPECT_LT(rms, 0.03);  // 3 cm range noise, partly averaged per cell
+  EXPECT_LT(rms, 0.01);  // 1 cm range noise, partly averaged per cell
   EXPECT_GT(rms, 0.002);  // but noise is really there
   // Deterministic for the seed.
   const auto again = simulateLidarSweep(world.staticScene(), T, config, 1);

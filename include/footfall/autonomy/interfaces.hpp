@@ -66,6 +66,10 @@ class Perception {
   /// An immutable copy of the current terrain map (humanoid frame). Safe to call while
   /// advanceTo runs on another thread; nullptr while nothing has been observed.
   virtual std::shared_ptr<const Heightmap> snapshot() = 0;
+  /// Simulated time by which the sensor has covered its field of view once (a spinning laser
+  /// needs a spindle revolution; a camera sees all at once: 0). The loop's bounded wait for
+  /// terrain (autonomy.max_wait_for_map_s) counts from then.
+  virtual double warmupTime() const { return 0.0; }
 };
 
 struct PlanRequest {

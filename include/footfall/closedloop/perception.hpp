@@ -1,6 +1,7 @@
 #pragma once
 // Perception pipelines of the simulated closed loop, behind autonomy::Perception:
 //   gt     — ground-truth heights of every cell the head camera has seen (an upper bound);
+//   lidar  — the head's spinning laser, points accumulated into a heightmap (lidar_perception.hpp);
 //   stereo — rendered stereo pair -> SGM -> speckle filter -> depth + sigma -> TSDF fusion ->
 //            heightmap (the paper's pipeline);
 // each at the camera rate of simulated time, reading the camera pose from the robot's recorded
@@ -24,6 +25,10 @@ namespace footfall::closedloop {
 /// exact for translations and yaw, first-order for small roll/pitch). Observation and variance
 /// layers follow the height.
 Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_dst_src, const GridGeometry& geometry);
+
+/// The footprint of the fusion window (fusion.volume_size_m, fusion.window_ahead_m ahead of the
+/// camera along its heading) as a grid: every perception hands maps of this size to segmentation.
+GridGeometry mapWindow(const Eigen::Isometry3d& T_estimate_camera, const fusion::FusionConfig& fusion, double resolution_m);
 
 /// Fills the unobserved cells within `radius_m` of either start foot with the plane of that foot
 /// (height sigma `sigma_m`, `observations` observations), the ground the legs hide at the start

@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "footfall/autonomy/walking_loop.hpp"
 #include "footfall/footfall_config.hpp"
@@ -15,9 +16,19 @@
 
 namespace footfall::closedloop {
 
+/// The perception modes of a simulated walk: stereo (the paper's pipeline), lidar (the head's
+/// spinning laser), gt (ground-truth heights of what the camera has seen).
+inline const std::vector<std::string>& perceptionModes() {
+  static const std::vector<std::string> modes = {"stereo", "lidar", "gt"};
+  return modes;
+}
+
+/// Throws Error(Input) naming the available modes when `mode` is not one of them.
+void requirePerceptionMode(const std::string& mode);
+
 struct SimWalkOptions {
   Config config;
-  std::string perception = "stereo";        ///< stereo | gt
+  std::string perception = "stereo";        ///< stereo | lidar | gt
   std::optional<Eigen::Vector3d> goal;      ///< x, y, yaw; default: 1 m past the farthest region
   /// Progress after every executed step: steps so far and distance walked (metres).
   std::function<void(int steps, double distance_m)> on_step;

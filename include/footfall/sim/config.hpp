@@ -96,7 +96,7 @@ struct SimLidarConfig {
   int beams_per_line = 1081;
   double scan_fov_deg = 270.0;
   double spin_rate_deg_s = 30.0;       ///< spindle rate; a sweep is half a revolution
-  double range_noise_m = 0.03;
+  double range_noise_m = 0.01;         ///< std; UTM-30LX repeatability (its +-3 cm is an accuracy bound)
   double max_range_m = 30.0;
   double heightmap_resolution_m = 0.015;
   int hole_fill_iterations = 3;        ///< local smoothing passes that fill empty cells
