@@ -19,19 +19,23 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Dense rows of one shared row set in the layout of a subproblem.
+// Rows of one shared row set in the layout of a subproblem, by their nonzeros.
 struct RowBlock {
-  Eigen::MatrixXd Aeq, Ain;
-  Eigen::VectorXd beq, bin;
+  QpRowSet eq, in;
 };
+
+RowBlock toBlock(const RowSet& rs) {
+  RowBlock b;
+  for (std::size_t i = 0; i < rs.eq_rows.size(); ++i) b.eq.add(rs.eq_rows[i].transpose(), rs.eq_rhs[i]);
+  for (std::size_t i = 0; i < rs.in_rows.size(); ++i) b.in.add(rs.in_rows[i].transpose(), rs.in_rhs[i]);
+  return b;
+}
 
 RowBlock toBlock(const Layout& L, const std::vector<StepRow>& rows) {
   RowSet rs;
   rs.cols = L.size();
   rs.add(L, rows);
-  RowBlock b;
-  rs.toMatrices(b.Aeq, b.beq, b.Ain, b.bin);
-  return b;
+  return toBlock(rs);
 }
 
 // Everything about the n-step subproblem that is shared by its nodes.
@@ -40,8 +44,7 @@ struct Subproblem {
   Layout L;
   Objective objective;
   QpFactor factor;
-  Eigen::MatrixXd Aeq_static, Ain_static;
-  Eigen::VectorXd beq_static, bin_static;
+  RowBlock static_rows;
   std::vector<std::vector<int>> allowed;  ///< per step (0-based)
   /// Region, region-hull and segment rows built once per key {kind, k, ...} and reused by nodes.
   std::map<std::vector<int>, RowBlock> blocks;
@@ -216,7 +219,7 @@ class Search {
     s.L = Layout{n};
     s.objective = buildObjective(f_, n);
     s.factor = QpFactor(s.objective.H);
-    buildStaticRows(f_, n).toMatrices(s.Aeq_static, s.beq_static, s.Ain_static, s.bin_static);
+    s.static_rows = toBlock(buildStaticRows(f_, n));
     for (int k = 1; k <= n; ++k) s.allowed.push_back(f_.allowedRegions(k));
     return s;
   }
@@ -272,31 +275,16 @@ class Search {
         parts_.push_back(&sub.block(f_, {2, k, lo, hi}));
       }
     }
-    const int cols = s.L.size();
-    int ne = static_cast<int>(s.Aeq_static.rows()), ni = static_cast<int>(s.Ain_static.rows());
-    for (const RowBlock* b : parts_) {
-      ne += static_cast<int>(b->Aeq.rows());
-      ni += static_cast<int>(b->Ain.rows());
-    }
-    if (Aeq_.rows() < ne || Aeq_.cols() != cols) Aeq_.resize(std::max<Eigen::Index>(ne, Aeq_.rows()), cols);
-    if (Ain_.rows() < ni || Ain_.cols() != cols) Ain_.resize(std::max<Eigen::Index>(ni, Ain_.rows()), cols);
-    if (beq_.size() < ne) beq_.resize(ne);
-    if (bin_.size() < ni) bin_.resize(ni);
-    int ie = static_cast<int>(s.Aeq_static.rows()), ii = static_cast<int>(s.Ain_static.rows());
-    Aeq_.topRows(ie) = s.Aeq_static;
-    beq_.head(ie) = s.beq_static;
-    Ain_.topRows(ii) = s.Ain_static;
-    bin_.head(ii) = s.bin_static;
+    eq_rows_.clear();
+    in_rows_.clear();
+    const RowBlock& st = sub.static_rows;
+    for (int i = 0; i < st.eq.rows(); ++i) eq_rows_.push_back(st.eq.row(i));
+    for (int i = 0; i < st.in.rows(); ++i) in_rows_.push_back(st.in.row(i));
     offsets_.clear();
     for (const RowBlock* b : parts_) {
-      offsets_.push_back(ii);
-      const auto be = b->Aeq.rows(), bi = b->Ain.rows();
-      Aeq_.middleRows(ie, be) = b->Aeq;
-      beq_.segment(ie, be) = b->beq;
-      Ain_.middleRows(ii, bi) = b->Ain;
-      bin_.segment(ii, bi) = b->bin;
-      ie += static_cast<int>(be);
-      ii += static_cast<int>(bi);
+      offsets_.push_back(static_cast<int>(in_rows_.size()));
+      for (int i = 0; i < b->eq.rows(); ++i) eq_rows_.push_back(b->eq.row(i));
+      for (int i = 0; i < b->in.rows(); ++i) in_rows_.push_back(b->in.row(i));
     }
     QpOptions opt;
     opt.cutoff = cutoff() - s.objective.constant;
@@ -315,14 +303,14 @@ class Search {
       opt.hint = &hint_rows_;
     }
     if (count) ++nodes_;
-    const QpResult qp = solveQp(s.factor, s.objective.g, Aeq_.topRows(ne), beq_.head(ne), Ain_.topRows(ni), bin_.head(ni), opt);
+    const QpResult qp = solveQp(s.factor, s.objective.g, eq_rows_, in_rows_, opt);
     if (qp.status == QpStatus::IterationLimit) {
       lost_bound_ = std::min(lost_bound_, current_bound_);
       return std::nullopt;
     }
     if (qp.status != QpStatus::Optimal) return std::nullopt;
     last_active_.clear();
-    const int static_rows = static_cast<int>(s.Ain_static.rows());
+    const int static_rows = sub.static_rows.in.rows();
     for (int row : qp.active_inequalities) {
       if (row < static_rows) {
         last_active_.emplace_back(nullptr, row);
@@ -510,8 +498,7 @@ class Search {
   const ActiveRows* hint_in_ = nullptr;
   ActiveRows last_active_;
   std::shared_ptr<const ActiveRows> child_hint_;
-  Eigen::MatrixXd Aeq_, Ain_;  // constraint buffers of the node being solved (grown, never shrunk)
-  Eigen::VectorXd beq_, bin_;
+  std::vector<QpRow> eq_rows_, in_rows_;  // constraint rows of the node being solved
   NodeOrder order_;
   std::priority_queue<std::shared_ptr<Node>, std::vector<std::shared_ptr<Node>>, NodeOrder> queue_{order_};
   std::set<std::vector<int>> tried_;

@@ -65,4 +65,37 @@ QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const Eigen::
                  const Eigen::Ref<const Eigen::VectorXd>& beq, const Eigen::Ref<const Eigen::MatrixXd>& Ain,
                  const Eigen::Ref<const Eigen::VectorXd>& bin, const QpOptions& options = {});
 
+/// One constraint row a^T x (== or <=) rhs given by its nonzeros (the rows of the footstep model
+/// touch a handful of the variables each). The arrays are not owned.
+struct QpRow {
+  const int* idx = nullptr;
+  const double* val = nullptr;
+  int nnz = 0;
+  double rhs = 0;
+  double dot(const Eigen::VectorXd& x) const {
+    double s = 0;
+    for (int t = 0; t < nnz; ++t) s += val[t] * x(idx[t]);
+    return s;
+  }
+};
+
+/// Rows stored by their nonzeros (compressed rows), e.g. built once and solved many times.
+struct QpRowSet {
+  std::vector<int> start{0}, idx;
+  std::vector<double> val, rhs;
+  int rows() const { return static_cast<int>(rhs.size()); }
+  /// Appends the row a^T x (op) rhs, keeping its nonzero entries.
+  void add(const Eigen::Ref<const Eigen::RowVectorXd>& a, double rhs);
+  QpRow row(int i) const {
+    const auto b = static_cast<std::size_t>(start[static_cast<std::size_t>(i)]);
+    return {idx.data() + b, val.data() + b, start[static_cast<std::size_t>(i) + 1] - start[static_cast<std::size_t>(i)],
+            rhs[static_cast<std::size_t>(i)]};
+  }
+};
+
+/// The same solver over rows given by their nonzeros: each row product costs its nonzeros, not
+/// the number of variables.
+QpResult solveQp(const QpFactor& factor, const Eigen::VectorXd& g, const std::vector<QpRow>& eq, const std::vector<QpRow>& in,
+                 const QpOptions& options = {});
+
 }  // namespace footfall::planning
