@@ -145,7 +145,7 @@ void registerEvalRegions(CLI::App& app, Context& context) {
     ConfigSources sources;
     std::string regions, course, json;
     int seed = 1;
-    double spacing_m = 0.01, coverage_spacing_m = 0.02;
+    double spacing_m = 0.01, coverage_spacing_m = 0.02, gap_tolerance_m = -1.0;
     int yaw_samples = 5;
     bool include_floor = false;
   };
@@ -160,6 +160,8 @@ void registerEvalRegions(CLI::App& app, Context& context) {
   cmd->add_option("--spacing", a->spacing_m, "foot-centre sampling inside each region, m");
   cmd->add_option("--coverage-spacing", a->coverage_spacing_m, "sampling of the truly steppable area, m");
   cmd->add_option("--yaw-samples", a->yaw_samples, "yaws sampled over each yaw interval");
+  cmd->add_option("--gap-tolerance", a->gap_tolerance_m,
+                  "cracks narrower than this (m) do not count as unsupported; default one cell (--spacing), 0 = strict");
   cmd->add_flag("--include-floor", a->include_floor, "count the floor as steppable area for coverage");
   addConfigOptions(*cmd, a->sources);
   cmd->callback([&context, a] {
@@ -177,6 +179,7 @@ void registerEvalRegions(CLI::App& app, Context& context) {
       opt.coverage_spacing_m = a->coverage_spacing_m;
       opt.yaw_samples = a->yaw_samples;
       opt.edge_tolerance_m = a->spacing_m;
+      opt.gap_tolerance_m = a->gap_tolerance_m < 0 ? a->spacing_m : a->gap_tolerance_m;
       opt.max_slope_deg = cfg.terrain.max_slope_deg;
       opt.heading_rad = cfg.terrain.course_heading_rad;
       opt.yaw_half_range_rad = cfg.terrain.yaw_half_range_rad;

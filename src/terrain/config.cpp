@@ -15,7 +15,8 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("ground_tolerance_m", ground_tolerance_m, "near-horizontal segments within this height of the floor are floor");
   v.field("min_observations", min_observations, "cells with fewer observations are not steppable");
   v.field("max_height_variance_m2", max_height_variance_m2, "cells with larger height variance are not steppable");
-  v.field("max_normal_difference_deg", max_normal_difference_deg, "neighbouring cells with normals further apart belong to different segments");
+  v.field("max_normal_difference_deg", max_normal_difference_deg, "cells whose local normal is further than this from the segment's plane start another segment");
+  v.field("max_plane_distance_m", max_plane_distance_m, "cells further than this (+2 sigma) from the segment's plane start another segment");
   v.field("max_height_step_m", max_height_step_m, "neighbouring cells further apart in height belong to different segments");
   v.field("grow_tolerance_m", grow_tolerance_m, "edge cells join a segment when within this (+2 sigma) of its plane");
   v.field("min_segment_area_m2", min_segment_area_m2, "drop planar segments smaller than this");
@@ -39,6 +40,7 @@ void TerrainConfig::validate() const {
   if (!(max_height_variance_m2 > 0)) fail(ErrorCategory::Config, "terrain.max_height_variance_m2 must be positive");
   if (!(max_normal_difference_deg > 0 && max_normal_difference_deg < 90))
     fail(ErrorCategory::Config, "terrain.max_normal_difference_deg must be in (0, 90), got {}", max_normal_difference_deg);
+  if (!(max_plane_distance_m > 0)) fail(ErrorCategory::Config, "terrain.max_plane_distance_m must be positive, got {}", max_plane_distance_m);
   if (!(max_height_step_m > 0)) fail(ErrorCategory::Config, "terrain.max_height_step_m must be positive");
   if (!(grow_tolerance_m >= 0)) fail(ErrorCategory::Config, "terrain.grow_tolerance_m must be >= 0");
   if (!(min_segment_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_segment_area_m2 must be >= 0");

@@ -1,6 +1,7 @@
 #include "footfall/terrain/evaluation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "footfall/core/angles.hpp"
@@ -36,28 +37,55 @@ std::vector<Eigen::Vector2d> patchSamples(const ConvexPolygon2& patch, const Reg
   return pts;
 }
 
+/// The face under (x, y) where it is steppable and agrees with `reference` (when set).
+std::optional<GroundTruthSurface> consistentFace(const GroundTruthQuery& truth, double x, double y, const std::optional<Plane>& reference,
+                                                 const RegionEvalOptions& opt, bool allow_floor) {
+  const auto surface = truth(x, y);
+  if (!surface) return std::nullopt;
+  if (surface->is_floor && !allow_floor) return std::nullopt;
+  if (std::abs(surface->plane.normal.z()) < std::cos(degToRad(opt.max_slope_deg))) return std::nullopt;
+  if (!reference) return surface;
+  if (std::abs(surface->plane.normal.dot(reference->normal)) < std::cos(degToRad(opt.normal_tolerance_deg))) return std::nullopt;
+  const auto zt = surface->plane.heightAt(x, y);
+  const auto zr = reference->heightAt(x, y);
+  if (!zt || !zr || std::abs(*zt - *zr) > opt.height_tolerance_m) return std::nullopt;
+  return surface;
+}
+
+/// As consistentFace, but a point in a crack narrower than gap_tolerance_m (in any direction,
+/// tested along x, y and both diagonals) takes the support of the faces on both sides of it: a
+/// heightmap cannot show a gap narrower than its cells (the acceptance's one-cell tolerance).
+std::optional<GroundTruthSurface> supportAt(const GroundTruthQuery& truth, double x, double y, const std::optional<Plane>& reference,
+                                            const RegionEvalOptions& opt, bool allow_floor) {
+  auto face = consistentFace(truth, x, y, reference, opt, allow_floor);
+  if (face || !(opt.gap_tolerance_m > 0)) return face;
+  const double t = opt.gap_tolerance_m, d = t * std::sqrt(0.5);
+  const std::array<Eigen::Vector2d, 4> dirs = {Eigen::Vector2d(t, 0), Eigen::Vector2d(0, t), Eigen::Vector2d(d, d), Eigen::Vector2d(d, -d)};
+  for (const auto& u : dirs) {
+    auto a = consistentFace(truth, x + u.x(), y + u.y(), reference, opt, allow_floor);
+    if (!a) continue;
+    // Both sides must agree with the reference, or (without one) with each other.
+    const std::optional<Plane> ref = reference ? reference : std::optional<Plane>(a->plane);
+    if (consistentFace(truth, x - u.x(), y - u.y(), ref, opt, allow_floor)) return a;
+  }
+  return std::nullopt;
+}
+
 bool supportedAt(const GroundTruthQuery& truth, const std::vector<Eigen::Vector2d>& samples, double x, double y, double yaw,
                  const Plane* region_plane, const RegionEvalOptions& opt, bool allow_floor = true) {
   // Supported = every test point of the patch rests on a true face that is not too steep and
   // agrees with the reference plane (the region's, or the face under the patch centre) within
   // the controller's tolerances. Coplanar neighbouring faces (blocks laid edge to edge) support
-  // a foot together; a crack, a step or a tilt change under the patch does not.
+  // a foot together; a crack wider than the gap tolerance, a step or a tilt change under the
+  // patch does not.
   const double c = std::cos(yaw), s = std::sin(yaw);
-  const double cos_max_slope = std::cos(degToRad(opt.max_slope_deg));
-  const double cos_max_normal = std::cos(degToRad(opt.normal_tolerance_deg));
   std::optional<Plane> reference;
   if (region_plane) reference = *region_plane;
   for (const auto& p : samples) {
     const double qx = x + c * p.x() - s * p.y(), qy = y + s * p.x() + c * p.y();
-    const auto surface = truth(qx, qy);
+    const auto surface = supportAt(truth, qx, qy, reference, opt, allow_floor);
     if (!surface) return false;
-    if (surface->is_floor && !allow_floor) return false;
-    if (std::abs(surface->plane.normal.z()) < cos_max_slope) return false;
     if (!reference) reference = surface->plane;
-    if (std::abs(surface->plane.normal.dot(reference->normal)) < cos_max_normal) return false;
-    const auto zt = surface->plane.heightAt(qx, qy);
-    const auto zr = reference->heightAt(qx, qy);
-    if (!zt || !zr || std::abs(*zt - *zr) > opt.height_tolerance_m) return false;
   }
   return reference.has_value();
 }
@@ -120,7 +148,10 @@ RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& 
     }
     if (!region.polygon.empty()) {
       const Eigen::Vector2d centroid = region.polygon.centroid();
-      const auto face = truth(centroid.x(), centroid.y());
+      // The face under the centroid; in a crack narrower than the gap tolerance, the face beside
+      // it that agrees with the region (else whatever lies at the bottom of the crack).
+      auto face = supportAt(truth, centroid.x(), centroid.y(), std::optional<Plane>(region.plane), opt, true);
+      if (!face) face = truth(centroid.x(), centroid.y());
       if (face) {
         ev.on_ground_truth = true;
         ev.normal_error_deg = radToDeg(std::acos(std::clamp(std::abs(face->plane.normal.dot(region.plane.normal)), 0.0, 1.0)));
@@ -148,11 +179,14 @@ RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& 
   if (box(1) > box(0) && box(3) > box(2)) {
     const double g = opt.coverage_spacing_m;
     const std::vector<double> yaws = yawSamples(opt.heading_rad - opt.yaw_half_range_rad, opt.heading_rad + opt.yaw_half_range_rad, opt.yaw_samples);
+    // What is truly steppable takes no tolerance (as the full patch above): a crack counts.
+    RegionEvalOptions strict = opt;
+    strict.gap_tolerance_m = 0.0;
     for (double x = box(0) + 0.5 * g; x < box(1); x += g)
       for (double y = box(2) + 0.5 * g; y < box(3); y += g) {
         bool steppable = true;
         for (double t : yaws)
-          if (!supportedAt(truth, full_patch, x, y, t, nullptr, opt, opt.coverage_includes_floor)) {
+          if (!supportedAt(truth, full_patch, x, y, t, nullptr, strict, opt.coverage_includes_floor)) {
             steppable = false;
             break;
           }

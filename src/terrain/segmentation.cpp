@@ -373,43 +373,95 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     return std::abs(static_cast<double>(height[j]) - height[i] - predicted) <= config.max_height_step_m;
   };
 
-  // 3a. Connected components of planar cells with similar normals and continuous heights,
-  // breadth first. All components share one array: component k is order[begin[k], begin[k+1]).
+  // 3a. Region growing of planar cells against the segment's running plane, breadth first. A
+  // cell joins when its local normal is within max_normal_difference_deg of the segment plane's
+  // normal, it lies within max_plane_distance_m (+2 sigma) of that plane and its height continues
+  // from the neighbour it is reached from. Comparing with the segment's plane (not with the
+  // neighbour's normal) keeps a chain of gradually turning windows across a crease (a flat block
+  // edge to edge with a slightly tilted one) from joining two faces into one segment whose plane
+  // fits neither. The plane is refitted (least squares z = a x + b y + c over the segment's cells)
+  // each time the segment doubles. All segments share one array: segment k is
+  // order[begin[k], begin[k+1]).
   const double cos_normal = std::cos(degToRad(config.max_normal_difference_deg));
+  const double cos_seed = std::cos(degToRad(0.5 * config.max_normal_difference_deg));
+  const double inv_res = 1.0 / res;
   std::vector<int> order(N);
   std::vector<std::size_t> begin;
   std::size_t tail = 0;
-  for (std::size_t start = 0; start < N; ++start) {
-    if (!planar[start] || label[start] >= 0) continue;
-    const int id = static_cast<int>(begin.size());
-    begin.push_back(tail);
-    label[start] = id;
-    order[tail++] = static_cast<int>(start);
-    // Normals are compared with the cluster's mean normal, not the neighbour's, so that the
-    // gradual normals of windows straddling a kink (flat block next to a tilted one) do not
-    // chain the two faces into one cluster.
-    double sum_x = 0.0, sum_y = 0.0, sum_z = 0.0;
-    for (std::size_t head = begin.back(); head < tail; ++head) {
-      const int cell = order[head];
-      const int r = cell / C, c = cell - r * C;  // 32-bit division (64-bit is several times slower)
-      const auto p = static_cast<std::size_t>(cell);
-      sum_x += nx[p];
-      sum_y += ny[p];
-      sum_z += nz[p];
-      // mean . n_q >= cos  <=>  sum . n_q >= cos |sum| (no normalisation per cell)
-      const double threshold = cos_normal * std::sqrt(sum_x * sum_x + sum_y * sum_y + sum_z * sum_z);
-      for (int d = 0; d < 4; ++d) {
-        const int rr = r + dr[d], cc = c + dc[d];
-        if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
-        const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
-        if (!planar[q] || label[q] >= 0) continue;
-        if (sum_x * nx[q] + sum_y * ny[q] + sum_z * nz[q] < threshold) continue;
-        if (!continuous(slope_x[p], slope_y[p], p, q, dr[d], dc[d])) continue;
-        label[q] = id;
-        order[tail++] = static_cast<int>(q);
+  // Seeds first from cells whose normal agrees with the cells half a window away on all four
+  // sides (the interior of a face), then from any planar cell left: a seed on a window that
+  // straddles a crease would give the segment an in-between plane.
+  const int seed_offset = std::max(1, static_cast<int>(std::lround(config.normal_radius_m / res)));
+  auto interior = [&](std::size_t i, int r, int c) {
+    if (r < seed_offset || c < seed_offset || r + seed_offset >= R || c + seed_offset >= C) return false;
+    const std::size_t off[4] = {i - static_cast<std::size_t>(seed_offset) * C, i + static_cast<std::size_t>(seed_offset) * C,
+                                i - static_cast<std::size_t>(seed_offset), i + static_cast<std::size_t>(seed_offset)};
+    for (std::size_t q : off)
+      if (!planar[q] || nx[i] * nx[q] + ny[i] * ny[q] + nz[i] * nz[q] < cos_seed) return false;
+    return true;
+  };
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t start = 0; start < N; ++start) {
+      if (!planar[start] || label[start] >= 0) continue;
+      const int r0 = static_cast<int>(start / C), c0 = static_cast<int>(start % C);
+      if (pass == 0 && !interior(start, r0, c0)) continue;
+      const int id = static_cast<int>(begin.size());
+      begin.push_back(tail);
+      label[start] = id;
+      order[tail++] = static_cast<int>(start);
+      // Plane z = z0 + a (c - c0) + b (r - r0) in cell units, starting from the seed's local fit.
+      const double z0 = height[start];
+      double a = slope_x[start] * res, b = slope_y[start] * res, c_off = 0.0;
+      // Moments of the segment's cells relative to the seed: 1, x, y, z, xx, xy, yy, xz, yz.
+      double m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+      std::size_t refit_at = 16;
+      for (std::size_t head = begin.back(); head < tail; ++head) {
+        const int cell = order[head];
+        const int r = cell / C, c = cell - r * C;  // 32-bit division (64-bit is several times slower)
+        const auto p = static_cast<std::size_t>(cell);
+        {
+          const double x = c - c0, y = r - r0, z = height[p] - z0;
+          m[0] += 1;
+          m[1] += x;
+          m[2] += y;
+          m[3] += z;
+          m[4] += x * x;
+          m[5] += x * y;
+          m[6] += y * y;
+          m[7] += x * z;
+          m[8] += y * z;
+        }
+        if (head + 1 - begin.back() >= refit_at) {
+          refit_at *= 2;
+          // Normal equations of z = a x + b y + c, solved about the centroid.
+          const double inv_n = 1.0 / m[0];
+          const double mx = m[1] * inv_n, my = m[2] * inv_n, mz = m[3] * inv_n;
+          const double cxx = m[4] * inv_n - mx * mx, cxy = m[5] * inv_n - mx * my, cyy = m[6] * inv_n - my * my;
+          const double cxz = m[7] * inv_n - mx * mz, cyz = m[8] * inv_n - my * mz;
+          const double det = cxx * cyy - cxy * cxy;
+          if (det > 1e-6 * (cxx + cyy) * (cxx + cyy) && cxx > 0.2 && cyy > 0.2) {
+            a = (cyy * cxz - cxy * cyz) / det;
+            b = (cxx * cyz - cxy * cxz) / det;
+            c_off = mz - a * mx - b * my;
+          }
+        }
+        const double sx = a * inv_res, sy = b * inv_res;
+        const double inv_norm = 1.0 / std::sqrt(1.0 + sx * sx + sy * sy);
+        const double pnx = -sx * inv_norm, pny = -sy * inv_norm, pnz = inv_norm;
+        for (int d = 0; d < 4; ++d) {
+          const int rr = r + dr[d], cc = c + dc[d];
+          if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+          const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+          if (!planar[q] || label[q] >= 0) continue;
+          if (pnx * nx[q] + pny * ny[q] + pnz * nz[q] < cos_normal) continue;
+          const double dz = height[q] - z0 - (a * (cc - c0) + b * (rr - r0) + c_off);
+          if (std::abs(dz) * inv_norm > config.max_plane_distance_m + 2.0 * cellSigma(map, rr, cc)) continue;
+          if (!continuous(slope_x[p], slope_y[p], p, q, dr[d], dc[d])) continue;
+          label[q] = id;
+          order[tail++] = static_cast<int>(q);
+        }
       }
     }
-  }
   const std::size_t clusters = begin.size();
   begin.push_back(tail);
 

@@ -18,7 +18,8 @@ struct TerrainConfig {
   double max_height_variance_m2 = 4e-4;///< (2 cm)^2
 
   // Clustering into connected planar segments.
-  double max_normal_difference_deg = 8.0;  ///< neighbouring planar cells with normals further apart split
+  double max_normal_difference_deg = 1.5;  ///< cells whose normal is further from the segment's plane start another segment
+  double max_plane_distance_m = 0.004;     ///< cells further than this (+2 sigma) from the segment's plane start another
   double max_height_step_m = 0.015;        ///< neighbouring cells further apart in height split
   double grow_tolerance_m = 0.004;         ///< edge cells join a segment within this of its plane (+2 sigma)
   double min_segment_area_m2 = 0.02;       ///< smaller segments are dropped before region search

@@ -31,6 +31,9 @@ struct RegionEvalOptions {
   int yaw_samples = 9;                ///< yaws over each region's interval (ends included)
   double patch_spacing_m = 0.01;      ///< support test points over the contact patch (edges always included)
   double edge_tolerance_m = 0.01;     ///< patch shrunk by this for the safety test (one grid cell; not for coverage)
+  /// A test point in a crack narrower than this takes the support of the faces on both sides
+  /// (one grid cell: a heightmap cannot show a narrower gap); 0 = every crack counts.
+  double gap_tolerance_m = 0.0;
   double height_tolerance_m = 0.02;   ///< reference plane vs true surface under the patch (controller: 2-3 cm)
   double normal_tolerance_deg = 2.0;  ///< reference plane vs true face normals (controller: ~2 deg)
   double max_slope_deg = 25.0;        ///< a true face steeper than this does not support a foot
