@@ -238,12 +238,34 @@ std::vector<Eigen::Vector2d> rotatedLens(const std::vector<Eigen::Vector2d>& len
   return convexHull(std::move(pts));
 }
 
-std::vector<Eigen::Vector2d> minkowskiSum(const std::vector<Eigen::Vector2d>& A, const std::vector<Eigen::Vector2d>& B) {
-  std::vector<Eigen::Vector2d> pts;
-  pts.reserve(A.size() * B.size());
-  for (const auto& a : A)
-    for (const auto& b : B) pts.push_back(a + b);
-  return convexHull(std::move(pts));
+std::vector<Eigen::Vector2d> minkowskiSum(std::vector<Eigen::Vector2d> A, std::vector<Eigen::Vector2d> B) {
+  if (A.size() < 3 || B.size() < 3) {
+    std::vector<Eigen::Vector2d> pts;
+    pts.reserve(A.size() * B.size());
+    for (const auto& a : A)
+      for (const auto& b : B) pts.push_back(a + b);
+    return convexHull(std::move(pts));
+  }
+  // Both counter-clockwise and convex: merge their edges by angle, starting from the lowest
+  // vertices (linear in the vertex counts).
+  auto lowestFirst = [](std::vector<Eigen::Vector2d>& P) {
+    const auto it = std::min_element(P.begin(), P.end(), [](const auto& a, const auto& b) { return a.y() < b.y() || (a.y() == b.y() && a.x() < b.x()); });
+    std::rotate(P.begin(), it, P.end());
+    P.push_back(P[0]);
+    P.push_back(P[1]);
+  };
+  lowestFirst(A);
+  lowestFirst(B);
+  std::vector<Eigen::Vector2d> out;
+  std::size_t i = 0, j = 0;
+  while (i < A.size() - 2 || j < B.size() - 2) {
+    out.push_back(A[i] + B[j]);
+    const Eigen::Vector2d ea = A[i + 1] - A[i], eb = B[j + 1] - B[j];
+    const double c = ea.x() * eb.y() - ea.y() * eb.x();
+    if (c >= 0 && i < A.size() - 2) ++i;
+    if (c <= 0 && j < B.size() - 2) ++j;
+  }
+  return out;
 }
 
 }  // namespace
@@ -458,9 +480,16 @@ Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& 
       auto& swept = lens_cache[{lo, hi, side}];
       if (swept.empty()) swept = rotatedLens(lens, side == 0 ? 1.0 : -1.0, lo, hi);
       const auto reach = minkowskiSum(from.xy_hull, swept);
+      Eigen::Vector2d lo_box = Eigen::Vector2d::Constant(kInf), hi_box = Eigen::Vector2d::Constant(-kInf);
+      for (const auto& p : reach) {
+        lo_box = lo_box.cwiseMin(p);
+        hi_box = hi_box.cwiseMax(p);
+      }
       for (auto& r : f.regions) {
         const bool height = r.z_max >= from.z_min - f.step_down - 1e-9 && r.z_min <= from.z_max + f.step_up + 1e-9;
-        if (height && polygonDistance(reach, r.xy_hull) <= kReachTol) {
+        // Bounding boxes apart: no need for the polygon distance.
+        const bool boxes = (r.box_min.array() <= hi_box.array() + kReachTol).all() && (r.box_max.array() >= lo_box.array() - kReachTol).all();
+        if (height && boxes && polygonDistance(reach, r.xy_hull) <= kReachTol) {
           from.successors[static_cast<std::size_t>(side)].push_back(r.index);
           r.predecessors[static_cast<std::size_t>(side)].push_back(from.index);
         }

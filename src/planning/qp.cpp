@@ -117,7 +117,14 @@ struct GiState {
     d.setZero();
     for (int t = 0; t < np.nnz; ++t) d.noalias() += (sign * np.val[t]) * J.row(np.idx[t]).transpose();
     z.noalias() = J.rightCols(n - iq) * d.tail(n - iq);
-    r.head(iq) = R.topLeftCorner(iq, iq).triangularView<Eigen::Upper>().solve(d.head(iq));
+    // Back substitution by columns (contiguous in R); small sizes, no blocking needed.
+    r.head(iq) = d.head(iq);
+    for (int j = iq - 1; j >= 0; --j) {
+      r(j) /= R(j, j);
+      const double rj = r(j);
+      const double* col = R.data() + static_cast<Eigen::Index>(j) * n;
+      for (int i = 0; i < j; ++i) r(i) -= rj * col[i];
+    }
   }
 };
 
