@@ -53,6 +53,8 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("max_weight", max_weight, "cap on the accumulated voxel weight");
   v.field("weight_reference_sigma_m", weight_reference_sigma_m, "depth sigma that adds weight 1 (w = (s_ref/s)^2)");
   v.field("carve_free_space", carve_free_space, "erase voxels in front of the observed surface");
+  v.field("stereo_edge_mask_px", stereo_edge_mask_px, "stereo depth: drop pixels this close to a depth edge (0 = off)");
+  v.field("stereo_edge_jump_px", stereo_edge_jump_px, "stereo depth: a neighbour this far away in disparity is an edge");
   v.field("min_depth_m", min_depth_m, "depths below this are ignored");
   v.field("max_depth_m", max_depth_m, "depths beyond this are ignored");
   v.field("min_observations", min_observations, "dynamic filter: minimum frames a voxel must be seen in");
@@ -77,6 +79,8 @@ void FusionConfig::validate() const {
   if (!(truncation_sigma_scale >= 0)) fail(ErrorCategory::Config, "fusion.truncation_sigma_scale must be >= 0");
   if (!(max_weight > 0 && max_weight <= 255)) fail(ErrorCategory::Config, "fusion.max_weight must be in (0, 255], got {}", max_weight);
   if (!(weight_reference_sigma_m > 0)) fail(ErrorCategory::Config, "fusion.weight_reference_sigma_m must be positive");
+  if (stereo_edge_mask_px < 0 || stereo_edge_mask_px > 32) fail(ErrorCategory::Config, "fusion.stereo_edge_mask_px must be in [0, 32], got {}", stereo_edge_mask_px);
+  if (!(stereo_edge_jump_px > 0)) fail(ErrorCategory::Config, "fusion.stereo_edge_jump_px must be positive");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m)) fail(ErrorCategory::Config, "fusion.min_depth_m / max_depth_m must satisfy 0 <= min < max");
   if (min_observations < 0 || min_observations > 65535) fail(ErrorCategory::Config, "fusion.min_observations must be in [0, 65535]");
   if (!(min_weight >= 0)) fail(ErrorCategory::Config, "fusion.min_weight must be >= 0");

@@ -43,6 +43,11 @@ struct FusionConfig {
   /// Inverse-variance weighting: a pixel with this depth sigma adds weight 1 (w = (s_ref / s)^2).
   double weight_reference_sigma_m = 0.01;
   bool carve_free_space = true;  ///< push voxels in front of the surface towards free space
+  /// Stereo depth (fuse on stereo sequences): pixels within this many pixels of a depth edge
+  /// (a neighbour invalid or more than stereo_edge_jump_px of disparity away) are dropped before
+  /// integration; block matching smears the foreground across such edges. 0 = off.
+  int stereo_edge_mask_px = 3;
+  double stereo_edge_jump_px = 1.0;
   double min_depth_m = 0.3;
   double max_depth_m = 6.0;
   int min_observations = 8;            ///< voxels seen fewer times are excluded from outputs

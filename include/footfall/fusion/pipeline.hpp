@@ -46,6 +46,9 @@ class FusionPipeline {
   /// Terrain heightmap in H:W (frame "humanoid") when a prior was seen, else in C:W
   /// (frame "tracking").
   Heightmap heightmap(const std::optional<GridGeometry>& geometry = std::nullopt);
+  /// Terrain heightmap on `geometry` in any frame D given T_dst_CW (e.g. the simulator's world
+  /// frame for evaluation against ground truth).
+  Heightmap heightmapIn(const Eigen::Isometry3d& T_dst_CW, const GridGeometry& geometry, const std::string& frame);
   /// Raycast of the model from any pose (gated like every output).
   void render(const PinholeCamera& camera, const Eigen::Isometry3d& T_world_camera, RaycastImages& out) const;
   Profiler& profiler() { return profiler_; }
