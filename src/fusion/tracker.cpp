@@ -255,6 +255,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
           const std::size_t i = std::size_t(v) * w + u;
           const Eigen::Vector3f& pc = L.vertex[i];
           if (!finite(pc.z()) || !finite(L.normal[i].x())) continue;
+          ++A.valid;
           const Eigen::Vector3f pw = R * pc + t;
           const Eigen::Vector3f pr = T_ref_inv * pw;
           if (pr.z() <= 0) continue;
@@ -265,10 +266,6 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
           const Eigen::Vector3f& vm = L.model_vertex[m];
           const Eigen::Vector3f& nm = L.model_normal[m];
           if (!finite(vm.x()) || !finite(nm.x())) continue;
-          // The inlier fraction is taken over the points that meet the model: a model that does
-          // not (yet) reach as far as the camera sees (far surfaces below the weight gate) is
-          // not a tracking failure.
-          ++A.valid;
           const Eigen::Vector3f diff = pw - vm;
           if (diff.norm() > max_dist) continue;
           if ((R * L.normal[i]).dot(nm) < cos_max) continue;
