@@ -14,6 +14,15 @@ echo
 echo "== footfall walk --course stairs --perception gt"
 "$footfall" walk --course stairs --perception gt --out "$out/walk-stairs-gt"
 
+# The main job's report as a person opens it: its size and the time until the 3D view is drawn
+# in headless Chromium (skipped when Chromium is absent).
+probe="$(dirname "$footfall")/report_probe"
+if [[ -x "$probe" ]] && { command -v chromium >/dev/null || command -v chromium-browser >/dev/null; }; then
+  echo
+  echo "== report_probe $out/walk/report.html"
+  "$probe" "$out/walk/report.html" --json "$out/walk/report_probe.json" --force || echo "(the report did not open cleanly)"
+fi
+
 echo
 echo "footfall demo outputs:"
 echo "  effective configuration: $out/config.yaml"

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 #include "footfall/closedloop/perception.hpp"
 #include "footfall/core/pose.hpp"
 #include "footfall/sim/lidar.hpp"
@@ -11,9 +13,9 @@ namespace footfall::closedloop {
 namespace {
 
 constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
-// The accumulator covers the course and this much around it (state drift, the scan reaching
-// beyond the course's extent).
-constexpr double kGridMarginM = 1.0;
+// The accumulator covers the course's extent, like the ground-truth perception: the laser
+// reaches far beyond it, and terrain past the end must not look like more course.
+constexpr double kGridMarginM = 0.0;
 
 // The laser spins about the head's forward axis, level, along the camera's heading (as
 // `footfall sim lidar` places it).
@@ -33,9 +35,7 @@ LidarPerception::LidarPerception(const sim::World& world, const SimRobot& robot,
   grid_ = GridGeometry::covering(e[0] - kGridMarginM, e[1] + kGridMarginM, e[2] - kGridMarginM, e[3] + kGridMarginM,
                                  config_.sim.lidar.heightmap_resolution_m);
   const auto cells = static_cast<std::size_t>(grid_.rows) * static_cast<std::size_t>(grid_.cols);
-  sum_.assign(cells, 0.0);
-  sum_sq_.assign(cells, 0.0);
-  count_.assign(cells, 0);
+  moments_.assign(cells, std::array<double, 10>{});
 }
 
 void LidarPerception::advanceTo(double t_s) {
@@ -64,9 +64,19 @@ void LidarPerception::advanceTo(double t_s) {
       const auto cell = grid_.cellAt(p.x(), p.y());
       if (!cell) continue;
       const std::size_t i = static_cast<std::size_t>((*cell)[0]) * static_cast<std::size_t>(grid_.cols) + static_cast<std::size_t>((*cell)[1]);
-      sum_[i] += p.z();
-      sum_sq_[i] += p.z() * p.z();
-      ++count_[i];
+      const Eigen::Vector2d centre = grid_.cellCenter((*cell)[0], (*cell)[1]);
+      const double x = p.x() - centre.x(), y = p.y() - centre.y(), z = p.z();
+      std::array<double, 10>& m = moments_[i];
+      m[0] += 1;
+      m[1] += x;
+      m[2] += y;
+      m[3] += z;
+      m[4] += x * x;
+      m[5] += x * y;
+      m[6] += y * y;
+      m[7] += x * z;
+      m[8] += y * z;
+      m[9] += z * z;
       ++points_;
     }
     last_estimate_camera_ = cam.T_estimate_camera;
@@ -88,32 +98,62 @@ std::int64_t LidarPerception::pointCount() const {
 
 Heightmap LidarPerception::build(const GridGeometry& window) const {
   Heightmap map = Heightmap::allocate(window, "humanoid");
+  const int k = config_.sim.lidar.map_fit_half_width_cells;
+  const double res = grid_.resolution_m;
+  const double noise_var = config_.sim.lidar.range_noise_m * config_.sim.lidar.range_noise_m;
   for (int r = 0; r < window.rows; ++r)
     for (int c = 0; c < window.cols; ++c) {
       const Eigen::Vector2d xy = window.cellCenter(r, c);
       const auto cell = grid_.cellAt(xy.x(), xy.y());
       if (!cell) continue;
-      double s = 0.0, sq = 0.0;
-      std::int64_t n = 0;
-      for (int dr = -1; dr <= 1; ++dr)
-        for (int dc = -1; dc <= 1; ++dc) {
+      // Moments of the window's returns about xy: each cell's are shifted by its centre's offset.
+      double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, syy = 0, sxz = 0, syz = 0, szz = 0;
+      const Eigen::Vector2d home = grid_.cellCenter((*cell)[0], (*cell)[1]) - xy;
+      for (int dr = -k; dr <= k; ++dr)
+        for (int dc = -k; dc <= k; ++dc) {
           const int rr = (*cell)[0] + dr, cc = (*cell)[1] + dc;
           if (!grid_.inside(rr, cc)) continue;
-          const std::size_t i = static_cast<std::size_t>(rr) * static_cast<std::size_t>(grid_.cols) + static_cast<std::size_t>(cc);
-          s += sum_[i];
-          sq += sum_sq_[i];
-          n += count_[i];
+          const auto& m = moments_[static_cast<std::size_t>(rr) * static_cast<std::size_t>(grid_.cols) + static_cast<std::size_t>(cc)];
+          if (m[0] == 0) continue;
+          const double ox = home.x() + dc * res, oy = home.y() + dr * res;
+          n += m[0];
+          sx += m[1] + m[0] * ox;
+          sy += m[2] + m[0] * oy;
+          sz += m[3];
+          sxx += m[4] + 2 * ox * m[1] + m[0] * ox * ox;
+          sxy += m[5] + ox * m[2] + oy * m[1] + m[0] * ox * oy;
+          syy += m[6] + 2 * oy * m[2] + m[0] * oy * oy;
+          sxz += m[7] + ox * m[3];
+          syz += m[8] + oy * m[3];
+          szz += m[9];
         }
       if (n == 0) continue;
-      const double mean = s / static_cast<double>(n);
-      // The variance layer is the spread of the returns behind the cell, not the variance of
-      // their mean: an edge or a riser inside the neighbourhood shows up as spread and keeps
-      // the cell out of the steppable set, however many returns there are.
-      const double noise_var = config_.sim.lidar.range_noise_m * config_.sim.lidar.range_noise_m;
-      const double spread = n > 1 ? std::max(0.0, sq / static_cast<double>(n) - mean * mean) : noise_var;
-      map.height(r, c) = static_cast<float>(mean);
+      // z = a + b x + c y in least squares; a is the height at the cell centre. Too few returns
+      // or returns on one line (a single scan line crossing the window): the mean.
+      double a = sz / n, sse = std::max(0.0, szz - sz * sz / n);
+      double dof = n - 1;
+      if (n >= 10) {
+        Eigen::Matrix3d A;
+        A << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+        const Eigen::Vector3d rhs(sz, sxz, syz);
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(A);
+        const double span = (2 * k + 1) * res;
+        // Only where the returns spread over the whole window in both directions: a fit to a
+        // cluster or to one or two scan lines extrapolates its noise to the centre.
+        if (eig.eigenvalues()(0) > n * (span / 4) * (span / 4)) {
+          const Eigen::Vector3d sol = A.ldlt().solve(rhs);
+          a = sol(0);
+          sse = std::max(0.0, szz - sol.dot(rhs));
+          dof = n - 3;
+        }
+      }
+      // The variance layer is the spread of the returns about the fit, not the variance of the
+      // height estimate: an edge or a riser inside the window keeps the cell out of the
+      // steppable set however many returns there are. A lone return gets the range noise.
+      const double spread = dof > 0 ? sse / dof : noise_var;
+      map.height(r, c) = static_cast<float>(a);
       map.variance(r, c) = static_cast<float>(spread);
-      map.observations(r, c) = static_cast<int>(std::min<std::int64_t>(n, std::numeric_limits<int>::max()));
+      map.observations(r, c) = static_cast<int>(std::min(n, static_cast<double>(std::numeric_limits<int>::max())));
     }
   return map;
 }

@@ -143,6 +143,8 @@ void SimLidarConfig::visitFields(ConfigVisitor& v) {
   v.field("max_range_m", max_range_m, "maximum range");
   v.field("heightmap_resolution_m", heightmap_resolution_m, "LIDAR heightmap cell size");
   v.field("hole_fill_iterations", hole_fill_iterations, "smoothing passes that fill empty cells");
+  v.field("map_fit_half_width_cells", map_fit_half_width_cells,
+          "closed-loop LIDAR map: each cell's height is a plane fit to the returns of (2k+1)^2 cells around it");
 }
 
 void SimLidarConfig::validate() const {
@@ -157,6 +159,8 @@ void SimLidarConfig::validate() const {
   requirePositive(heightmap_resolution_m, "lidar.heightmap_resolution_m");
   if (hole_fill_iterations < 0 || hole_fill_iterations > 100)
     fail(ErrorCategory::Config, "sim.lidar.hole_fill_iterations must be within 0..100, got {}", hole_fill_iterations);
+  if (map_fit_half_width_cells < 0 || map_fit_half_width_cells > 10)
+    fail(ErrorCategory::Config, "sim.lidar.map_fit_half_width_cells must be within 0..10, got {}", map_fit_half_width_cells);
 }
 
 void SimConfig::visitFields(ConfigVisitor& v) {

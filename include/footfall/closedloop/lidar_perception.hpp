@@ -3,12 +3,15 @@
 // line by line at `sim.lidar.lines_per_s` of simulated time, each line from the head pose of its
 // own instant; the points go, through the state estimate of that instant, into an accumulator in
 // the state estimator's frame H:W (as a kinematically registered laser map is built on the robot;
-// the paper's LIDAR reference, Sect. IV-A). A snapshot is the mean height per cell over a 3 x 3
-// cell neighbourhood, so one cell gathers enough returns (a sweep puts about one point in a
-// 1.5 cm cell at 2 m); its variance is the spread of those returns and its observation count
-// their number. The ground the legs hide at the start takes the feet's plane
-// (autonomy.start_ground_prior_radius_m), as for stereo.
+// the paper's LIDAR reference, Sect. IV-A). The accumulator keeps the moments of the returns per
+// cell; a snapshot cell's height is a least-squares plane fit to the returns of the
+// (2k+1) x (2k+1) cells around it (sim.lidar.map_fit_half_width_cells), evaluated at the cell
+// centre, because a sweep puts only about one return in a 1.5 cm cell at 2 m. Its variance is
+// the fit's residual spread (an edge or a riser in the window shows up there) and its
+// observation count the number of returns. The ground the legs hide at the start takes the
+// feet's plane (autonomy.start_ground_prior_radius_m), as for stereo.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -45,8 +48,9 @@ class LidarPerception : public autonomy::Perception {
   Profiler& profiler_;
   GridGeometry grid_;  ///< accumulator geometry, H:W
   mutable std::mutex mutex_;
-  std::vector<double> sum_, sum_sq_;
-  std::vector<std::int32_t> count_;
+  /// Per cell: n, sx, sy, sz, sxx, sxy, syy, sxz, syz, szz of the returns, x and y relative to
+  /// the cell centre.
+  std::vector<std::array<double, 10>> moments_;
   std::int64_t points_ = 0;
   std::int64_t next_line_ = 0;
   double time_s_ = -1.0;

@@ -100,6 +100,7 @@ struct SimLidarConfig {
   double max_range_m = 30.0;
   double heightmap_resolution_m = 0.015;
   int hole_fill_iterations = 3;        ///< local smoothing passes that fill empty cells
+  int map_fit_half_width_cells = 1;    ///< walking map: plane fit over (2k+1)^2 cells per cell
 
   void visitFields(ConfigVisitor& v);
   void validate() const;
