@@ -17,13 +17,10 @@ void FusionPipeline::setInitialPose(const Eigen::Isometry3d& T_world_camera) {
 }
 
 void FusionPipeline::followCamera(const Eigen::Isometry3d& T) {
-  // Window centre: ahead of the camera along its horizontal viewing direction (the terrain it
-  // looks at; a head pitched down 60 deg would otherwise pull the window under the floor) and
+  // Window centre: ahead of the camera along its optical axis (the terrain it looks at) and
   // offset vertically; moved in whole blocks so the ring buffer never copies voxels.
-  const Eigen::Vector3d axis = T.linear().col(2);
-  Eigen::Vector3d ahead(axis.x(), axis.y(), 0.0);
-  ahead = ahead.norm() > 1e-3 ? Eigen::Vector3d(ahead.normalized()) : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d target = T.translation() + config_.window_ahead_m * ahead + Eigen::Vector3d(0, 0, config_.window_height_offset_m);
+  const Eigen::Vector3d target = T.translation() + config_.window_ahead_m * T.linear().col(2) +
+                                 Eigen::Vector3d(0, 0, config_.window_height_offset_m);
   if (frames_ == 0 || (target - volume_.centre()).norm() > config_.window_recenter_m) volume_.centreOn(target);
 }
 

@@ -77,9 +77,8 @@ TEST(FuseCli, WritesAllOutputsForASevenScenesSlice) {
   EXPECT_LT(m["surface_distance_m"]["mean"].get<double>(), 0.03);
   EXPECT_TRUE(m["stage_ms"].contains("integrate"));
   const Heightmap map = io::readHeightmap(out / "heightmap.yaml");
-  // Six frames of a kitchen fill a small part of the 4 x 4 m window (measured 0.29% with the
-  // window placed along the horizontal viewing direction).
-  EXPECT_GT(map.coverage(), 0.002);
+  // Six frames of a kitchen fill a small part of the 4 x 4 m window (measured 0.64%).
+  EXPECT_GT(map.coverage(), 0.004);
   EXPECT_EQ(test::countLines(r.out), 1);
   std::filesystem::remove_all(out);
 }
