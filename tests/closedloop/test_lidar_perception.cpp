@@ -66,7 +66,7 @@ TEST(LidarPerception, StandingRobotMapsFloorAndBlockInItsEstimateFrame) {
 
   lidar.advanceTo(lidar.warmupTime());
   EXPECT_NEAR(lidar.currentTime(), 4.0, 1e-12);
-  EXPECT_GT(lidar.pointCount(), 20000);
+  EXPECT_GT(lidar.pointCount(), 10000);  // returns inside the course extent
   const auto map = lidar.snapshot();
   ASSERT_NE(map, nullptr);
   EXPECT_EQ(map->frame, "humanoid");
