@@ -643,28 +643,15 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
   metrics["voxel_size_m"] = cfg.fusion.voxel_size_m;
   metrics["volume_memory_mb"] = pipe.volume().memoryBytes() / 1e6;
   if (missing_gt == 0 && !gt.empty() && opt.initial_pose == "ground-truth") {
-    std::vector<double> err;
-    for (std::size_t i = 0; i < poses.size(); ++i) err.push_back(translationDistance(poses[i], gt[i]));
-    const Json s = statsJson(err);
-    metrics["ate_rmse_m"] = s["rmse"];
-    metrics["ate_m"] = s;
-    if (poses.size() >= 3) {
-      // The TUM RGB-D benchmark's ATE: RMSE after the rigid alignment (Horn / Umeyama) of the
-      // whole trajectory to the data set poses; ate_rmse_m above only shares the first pose.
-      Eigen::Matrix3Xd est(3, poses.size()), ref(3, poses.size());
-      for (std::size_t i = 0; i < poses.size(); ++i) {
-        est.col(i) = poses[i].translation();
-        ref.col(i) = gt[i].translation();
-      }
-      const Eigen::Matrix4d A = Eigen::umeyama(est, ref, false);
-      double sq = 0;
-      for (std::size_t i = 0; i < poses.size(); ++i)
-        sq += ((A.topLeftCorner<3, 3>() * est.col(i) + A.topRightCorner<3, 1>()) - ref.col(i)).squaredNorm();
-      metrics["ate_aligned_rmse_m"] = std::sqrt(sq / poses.size());
-    }
-    std::vector<double> rot;
-    for (std::size_t i = 0; i < poses.size(); ++i) rot.push_back(rotationDistance(poses[i], gt[i]) * 180 / M_PI);
-    metrics["rotation_error_deg"] = statsJson(rot);
+    // ate_rmse_m shares the first pose; ate_aligned_rmse_m is the TUM RGB-D benchmark's ATE
+    // (RMSE after a rigid alignment of the whole trajectory).
+    Json ate = ateJson(poses, gt);
+    metrics["ate_rmse_m"] = ate["rmse"];
+    if (ate.contains("aligned_rmse")) metrics["ate_aligned_rmse_m"] = ate["aligned_rmse"];
+    metrics["rotation_error_deg"] = ate["rotation_deg"];
+    ate.erase("aligned_rmse");
+    ate.erase("rotation_deg");
+    metrics["ate_m"] = ate;
   }
 
   // Surface consistency: distance of each sampled frame's depth points to the fused surface
