@@ -7,6 +7,7 @@
 
 #include "footfall/closedloop/lidar_perception.hpp"
 #include "footfall/closedloop/sim_robot.hpp"
+#include "footfall/core/error.hpp"
 #include "footfall/sim/course.hpp"
 #include "footfall/sim/world.hpp"
 
@@ -100,4 +101,22 @@ TEST(LidarPerception, StandingRobotMapsFloorAndBlockInItsEstimateFrame) {
   again.advanceTo(2.0);
   again.advanceTo(4.0);  // in two calls: the same lines
   EXPECT_EQ(again.pointCount(), lidar.pointCount());
+}
+
+TEST(LidarPerception, InvalidLaserSettingsAreConfigErrors) {
+  const sim::World world(blockCourse());
+  Config config;
+  SimRobot robot(config.robot, config.sim, world, Eigen::Vector2d::Zero(), 0.0);
+  Profiler profiler;
+  config.sim.lidar.map_fit_half_width_cells = 11;
+  try {
+    LidarPerception lidar(world, robot, config, profiler);
+    FAIL() << "a fit window of 23 x 23 cells was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::Config);
+    EXPECT_NE(std::string(e.what()).find("map_fit_half_width_cells"), std::string::npos) << e.what();
+  }
+  config.sim.lidar.map_fit_half_width_cells = 1;
+  config.sim.lidar.spin_rate_deg_s = 0.0;
+  EXPECT_THROW(LidarPerception(world, robot, config, profiler), Error);
 }
