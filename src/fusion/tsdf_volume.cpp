@@ -30,7 +30,8 @@ float lookupDepth(const ImageView<float>& depth, float u, float v, float dmin, f
       }
     }
   }
-  const int nu = static_cast<int>(std::lround(u)), nv = static_cast<int>(std::lround(v));
+  // Nearest pixel, rounded as integrate() rounds it (u, v > -0.5 there).
+  const int nu = static_cast<int>(u + 0.5f), nv = static_cast<int>(v + 0.5f);
   if (nu < 0 || nv < 0 || nu >= depth.width || nv >= depth.height) return NAN;
   const float d = depth(nu, nv);
   return validDepth(d, dmin, dmax) ? d : NAN;
@@ -45,6 +46,7 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
     blocks_[a] = std::max(1, (voxels + kBlock - 1) / kBlock);
   }
   origin_block_.setZero();
+  ring_offset_.setZero();
   voxels_.assign(std::size_t(blockCount()) * kBlockVoxels, Voxel{});
   block_has_data_.assign(blockCount(), 0);
   block_min_sdf_.assign(blockCount(), INFINITY);
@@ -95,6 +97,7 @@ void TsdfVolume::moveTo(const Eigen::Vector3i& origin_voxel) {
     if (!inside) clearStorageBlock(s);
   }
   origin_block_ = nb;
+  for (int a = 0; a < 3; ++a) ring_offset_[a] = floorMod(nb[a], blocks_[a]);
 }
 
 void TsdfVolume::centreOn(const Eigen::Vector3d& c) {
@@ -127,7 +130,7 @@ bool TsdfVolume::sampleTrilinear(const Eigen::Vector3d& p, float min_weight, int
     bool inside = true;
     for (int a = 0; a < 3; ++a) inside = inside && gb[a] >= origin_block_[a] && gb[a] < origin_block_[a] + blocks_[a];
     if (!inside) return false;
-    const Voxel* base = voxels_.data() + std::size_t(storageBlockOf(gb)) * kBlockVoxels + (l.z() * kBlock + l.y()) * kBlock + l.x();
+    const Voxel* base = voxels_.data() + std::size_t(storageBlockInWindow(gb.x(), gb.y(), gb.z())) * kBlockVoxels + (l.z() * kBlock + l.y()) * kBlock + l.x();
     for (int c = 0; c < 8; ++c) {
       const int ox = c & 1, oy = (c >> 1) & 1, oz = (c >> 2) & 1;
       const Voxel& v = base[(oz * kBlock + oy) * kBlock + ox];
@@ -159,22 +162,16 @@ std::int64_t TsdfVolume::countObserved() const {
   return n;
 }
 
-void TsdfVolume::markBlock(const Eigen::Vector3i& gb, bool only_with_data) {
-  for (int a = 0; a < 3; ++a)
-    if (gb[a] < origin_block_[a] || gb[a] >= origin_block_[a] + blocks_[a]) return;
-  const int s = storageBlockOf(gb);
-  if (only_with_data && !block_has_data_[s]) return;
-  if (block_stamp_[s] == stamp_) return;
-  block_stamp_[s] = stamp_;
-  active_.push_back(s);
-}
-
 // Visits every block the segment a->b passes through (Amanatides-Woo traversal on the block grid).
-void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool only_with_data) {
+void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   const double bs = kBlock * voxel_size_;
   const Eigen::Vector3d pa = a / bs, pb = b / bs;
   Eigen::Vector3i cell = pa.array().floor().cast<int>();
   const Eigen::Vector3i end = pb.array().floor().cast<int>();
+  if (cell == end) {  // the usual case: the band lies inside one block
+    markBlock(cell);
+    return;
+  }
   const Eigen::Vector3d d = pb - pa;
   Eigen::Vector3i step;
   Eigen::Vector3d t_max, t_delta;
@@ -194,7 +191,7 @@ void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d
   }
   const int max_steps = (end - cell).cwiseAbs().sum() + 1;
   for (int i = 0; i < max_steps; ++i) {
-    markBlock(cell, only_with_data);
+    markBlock(cell);
     if (cell == end) break;
     int k = 0;
     if (t_max[1] < t_max[k]) k = 1;
@@ -202,6 +199,60 @@ void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d
     if (t_max[k] > 1.0) break;
     cell[k] += step[k];
     t_max[k] += t_delta[k];
+  }
+}
+
+// Free-space carving only changes voxels that already hold weight and lie in front of the
+// observed surface. Rather than walking every pixel ray from the camera to the surface, each
+// block with data is tested once: it can hold such a voxel only if it is in front of the camera,
+// its image footprint (corners projected, grown by the one pixel bilinear depth lookup reaches)
+// meets the image, and its nearest corner is closer than the farthest valid depth under that
+// footprint. The per-voxel test in integrate() then decides exactly; this only bounds the work.
+void TsdfVolume::markCarvingCandidates(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera, float dmin) {
+  const PinholeCamera& cam = frame.camera;
+  const Eigen::Isometry3d T_cw = T_world_camera.inverse();
+  const Eigen::Matrix3d Rcw = T_cw.linear();
+  const double bl = kBlock * voxel_size_;
+  const Eigen::Vector3d ex = Rcw.col(0) * bl, ey = Rcw.col(1) * bl, ez = Rcw.col(2) * bl;
+  const int n = blockCount();
+  for (int s = 0; s < n; ++s) {
+    if (!block_has_data_[s] || block_stamp_[s] == stamp_) continue;
+    const Eigen::Vector3d c0 = T_cw * (globalBlockOfStorage(s).cast<double>() * bl);
+    double z_near = INFINITY, z_far = -INFINITY;
+    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+    bool unbounded = false;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d p = c0 + ((c & 1) ? ex : Eigen::Vector3d::Zero()) + ((c & 2) ? ey : Eigen::Vector3d::Zero()) +
+                                ((c & 4) ? ez : Eigen::Vector3d::Zero());
+      z_near = std::min(z_near, p.z());
+      z_far = std::max(z_far, p.z());
+      if (p.z() < dmin) {
+        unbounded = true;  // a corner behind the near plane: the footprint is not bounded by the corners
+        continue;
+      }
+      const double u = cam.fx * p.x() / p.z() + cam.cx, v = cam.fy * p.y() / p.z() + cam.cy;
+      u0 = std::min(u0, u);
+      u1 = std::max(u1, u);
+      v0 = std::min(v0, v);
+      v1 = std::max(v1, v);
+    }
+    if (z_far < dmin) continue;
+    int iu0 = 0, iu1 = cam.width - 1, iv0 = 0, iv1 = cam.height - 1;
+    if (!unbounded) {
+      if (u1 < -1.5 || v1 < -1.5 || u0 > cam.width + 0.5 || v0 > cam.height + 0.5) continue;
+      iu0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
+      iv0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
+      iu1 = std::min(cam.width - 1, static_cast<int>(std::ceil(u1)) + 1);
+      iv1 = std::min(cam.height - 1, static_cast<int>(std::ceil(v1)) + 1);
+      if (iu0 > iu1 || iv0 > iv1) continue;
+    }
+    float far = -INFINITY;
+    for (int ty = iv0 / kTilePx; ty <= iv1 / kTilePx; ++ty)
+      for (int tx = iu0 / kTilePx; tx <= iu1 / kTilePx; ++tx) far = std::max(far, tile_max_depth_[std::size_t(ty) * tiles_x_ + tx]);
+    if (z_near < far) {
+      block_stamp_[s] = stamp_;
+      active_.push_back(s);
+    }
   }
 }
 
@@ -216,10 +267,31 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const float sigma_scale = static_cast<float>(config_.truncation_sigma_scale);
   const bool has_sigma = !frame.sigma_m.empty();
   const float default_sigma = static_cast<float>(frame.default_sigma_m);
+  const bool carve = config_.carve_free_space;
+
+  // 0. Tile summary of the depth image (farthest valid depth per tile) and the frame's farthest
+  //    valid depth, which sets the pixel stride of step 1.
+  tiles_x_ = (cam.width + kTilePx - 1) / kTilePx;
+  tiles_y_ = (cam.height + kTilePx - 1) / kTilePx;
+  if (tile_max_depth_.size() != std::size_t(tiles_x_) * tiles_y_) tile_max_depth_.assign(std::size_t(tiles_x_) * tiles_y_, -INFINITY);
+  std::fill(tile_max_depth_.begin(), tile_max_depth_.end(), -INFINITY);
+  float frame_far = -INFINITY;
+  for (int v = 0; v < cam.height; ++v) {
+    const float* drow = frame.depth_m.row(v);
+    float* trow = tile_max_depth_.data() + std::size_t(v / kTilePx) * tiles_x_;
+    for (int u0 = 0; u0 < cam.width; u0 += kTilePx) {
+      float m = trow[u0 / kTilePx];
+      const int u1 = std::min(cam.width, u0 + kTilePx);
+      for (int u = u0; u < u1; ++u)
+        if (validDepth(drow[u], dmin, dmax)) m = std::max(m, drow[u]);
+      trow[u0 / kTilePx] = m;
+    }
+  }
+  for (float m : tile_max_depth_) frame_far = std::max(frame_far, m);
 
   // 1. Blocks to visit: those holding the truncation band of a (sub-sampled) pixel ray, and,
-  //    for carving, blocks with data between the camera and the band. The pixel stride keeps
-  //    neighbouring rays less than half a block apart at the farthest depth.
+  //    for carving, blocks with data in front of the observed surface. The pixel stride keeps
+  //    neighbouring rays less than half a block apart at the frame's farthest depth.
   ++stamp_;
   if (stamp_ == 0) {  // wrapped: reset stamps so no block looks already marked
     std::fill(block_stamp_.begin(), block_stamp_.end(), 0u);
@@ -227,7 +299,8 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   }
   active_.clear();
   const double block_len = kBlock * voxel_size_;
-  const int stride = std::clamp(static_cast<int>(0.5 * block_len * std::min(cam.fx, cam.fy) / dmax), 1, 8);
+  const double far_for_stride = std::isfinite(frame_far) ? frame_far : dmax;
+  const int stride = std::clamp(static_cast<int>(0.5 * block_len * std::min(cam.fx, cam.fy) / far_for_stride), 1, 8);
   const Eigen::Vector3d C = T_world_camera.translation();
   const Eigen::Matrix3d R = T_world_camera.linear();
   for (int v = 0; v < cam.height; v += stride) {
@@ -241,10 +314,10 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       const Eigen::Vector3d ray = R * cam.ray(u, v);  // z-depth 1
       const double band_z = band / ray.norm();
       const double z_lo = std::max<double>(d - band_z, dmin), z_hi = d + band_z;
-      markBlocksAlong(C + z_lo * ray, C + z_hi * ray, false);
-      if (config_.carve_free_space && z_lo > dmin) markBlocksAlong(C + dmin * ray, C + z_lo * ray, true);
+      markBlocksAlong(C + z_lo * ray, C + z_hi * ray);
     }
   }
+  if (carve) markCarvingCandidates(frame, T_world_camera, dmin);
   stats.active_blocks = static_cast<int>(active_.size());
 
   // 2. Voxel-centric projective update of the marked blocks, blocks handed out dynamically.
@@ -255,7 +328,9 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const float vs = static_cast<float>(voxel_size_);
   const float sref2 = static_cast<float>(config_.weight_reference_sigma_m * config_.weight_reference_sigma_m);
   const float max_w = static_cast<float>(config_.max_weight);
-  const bool carve = config_.carve_free_space;
+  const float u_hi = cam.width - 0.5f, v_hi = cam.height - 0.5f;
+  const float* depth_data = frame.depth_m.data;
+  const std::ptrdiff_t depth_stride = frame.depth_m.rowStride();
   std::atomic<int> next{0};
   std::fill(worker_updates_.begin(), worker_updates_.end(), 0);
   std::fill(worker_carved_.begin(), worker_carved_.end(), 0);
@@ -268,28 +343,37 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       const Eigen::Vector3i gb = globalBlockOfStorage(s);
       Voxel* block = voxels_.data() + std::size_t(s) * kBlockVoxels;
       bool any = block_has_data_[s] != 0;
+      const Eigen::Vector3f dx = Rcw.col(0) * vs;
       for (int lz = 0; lz < kBlock; ++lz)
         for (int ly = 0; ly < kBlock; ++ly) {
           const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
           Eigen::Vector3f pc = Rcw * p0 + tcw;
-          const Eigen::Vector3f dx = Rcw.col(0) * vs;
           Voxel* row = block + (lz * kBlock + ly) * kBlock;
           for (int lx = 0; lx < kBlock; ++lx, pc += dx) {
             if (pc.z() < dmin) continue;
             const float iz = 1.0f / pc.z();
             const float xn = pc.x() * iz, yn = pc.y() * iz;
             const float u = fx * xn + cx, v = fy * yn + cy;
-            if (!(u > -0.5f && v > -0.5f && u < cam.width - 0.5f && v < cam.height - 0.5f)) continue;
+            if (!(u > -0.5f && v > -0.5f && u < u_hi && v < v_hi)) continue;
             const int nu = static_cast<int>(u + 0.5f), nv = static_cast<int>(v + 0.5f);
+            // The nearest pixel decides most voxels without the bilinear lookup: the lookup
+            // returns NaN when it is invalid, and otherwise a depth within `band` of it, so a
+            // voxel more than 2 bands behind it is occluded and one more than 2 bands in front
+            // of it is free space (sdf = (d - z) * lambda with lambda >= 1).
+            const float d0 = depth_data[nv * depth_stride + nu];
+            if (!validDepth(d0, dmin, dmax)) continue;
             float sigma = has_sigma ? frame.sigma_m(nu, nv) : default_sigma;
             if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
             const float band = std::max(trunc, sigma_scale * sigma);
+            const float dz0 = d0 - pc.z();
+            if (dz0 < -2 * band) continue;
+            Voxel& vox = row[lx];
+            if (dz0 > 2 * band && (!carve || vox.weight_q == 0)) continue;
             const float d = lookupDepth(frame.depth_m, u, v, dmin, dmax, band);
             if (!(d == d)) continue;
             const float lambda = std::sqrt(1.0f + xn * xn + yn * yn);
             float sdf = (d - pc.z()) * lambda;
             if (sdf < -band) continue;  // occluded: behind the band
-            Voxel& vox = row[lx];
             if (sdf > band) {
               if (!carve || vox.weight_q == 0) continue;
               sdf = band;  // free space in front of the surface: erase what has moved away
@@ -300,7 +384,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
             const float w = std::clamp(sref2 / (sigma * sigma), 1.0f / Voxel::kWeightScale, max_w);
             const float W = vox.weight();
             vox.sdf_m = (W * vox.sdf_m + w * sdf) / (W + w);
-            vox.weight_q = static_cast<std::uint16_t>(std::lround(std::min(W + w, max_w) * Voxel::kWeightScale));
+            vox.weight_q = static_cast<std::uint16_t>(std::min(W + w, max_w) * Voxel::kWeightScale + 0.5f);
             any = true;
             ++updated;
           }

@@ -80,8 +80,9 @@ class TsdfVolume {
   /// Voxel of global lattice index g; nullptr outside the window.
   const Voxel* voxel(const Eigen::Vector3i& g) const {
     if (!containsVoxel(g)) return nullptr;
-    const Eigen::Vector3i gb(g.x() >> 3, g.y() >> 3, g.z() >> 3);  // floor division by kBlock = 8
-    return voxels_.data() + std::size_t(storageBlockOf(gb)) * kBlockVoxels + ((g.z() & 7) * kBlock + (g.y() & 7)) * kBlock + (g.x() & 7);
+    // floor division by kBlock = 8
+    return voxels_.data() + std::size_t(storageBlockInWindow(g.x() >> 3, g.y() >> 3, g.z() >> 3)) * kBlockVoxels +
+           ((g.z() & 7) * kBlock + (g.y() & 7)) * kBlock + (g.x() & 7);
   }
   Voxel* voxel(const Eigen::Vector3i& g) { return const_cast<Voxel*>(static_cast<const TsdfVolume*>(this)->voxel(g)); }
   /// Global index of the voxel whose cell contains p.
@@ -100,13 +101,13 @@ class TsdfVolume {
                        float* weight = nullptr) const;
   /// Whether any voxel of the block containing global voxel g has weight.
   bool blockHasData(const Eigen::Vector3i& g) const {
-    return containsVoxel(g) && block_has_data_[storageBlockOf(Eigen::Vector3i(g.x() >> 3, g.y() >> 3, g.z() >> 3))] != 0;
+    return containsVoxel(g) && block_has_data_[storageBlockInWindow(g.x() >> 3, g.y() >> 3, g.z() >> 3)] != 0;
   }
   /// Smallest SDF of the observed voxels of the block containing g (+inf: no data or outside).
   /// A block whose minimum is positive holds free space only: rays may cross it without
   /// sampling (the zero level set can only touch its boundary).
   float blockMinSdf(const Eigen::Vector3i& g) const {
-    return containsVoxel(g) ? block_min_sdf_[storageBlockOf(Eigen::Vector3i(g.x() >> 3, g.y() >> 3, g.z() >> 3))] : INFINITY;
+    return containsVoxel(g) ? block_min_sdf_[storageBlockInWindow(g.x() >> 3, g.y() >> 3, g.z() >> 3)] : INFINITY;
   }
   /// Number of voxels with weight > 0 (test/diagnostic; walks the whole window).
   std::int64_t countObserved() const;
@@ -116,6 +117,22 @@ class TsdfVolume {
   // Storage layout helpers (public for raycast, extraction and mesh code in this module).
   int storageBlockOf(const Eigen::Vector3i& gb) const {
     return (floorModPos(gb.z(), blocks_.z()) * blocks_.y() + floorModPos(gb.y(), blocks_.y())) * blocks_.x() + floorModPos(gb.x(), blocks_.x());
+  }
+  /// storageBlockOf for a block known to be inside the window: the ring offset of the window's
+  /// origin is cached, so the modulo becomes one conditional subtraction per axis.
+  int storageBlockInWindow(int gbx, int gby, int gbz) const {
+    int sx = gbx - origin_block_.x() + ring_offset_.x(), sy = gby - origin_block_.y() + ring_offset_.y(),
+        sz = gbz - origin_block_.z() + ring_offset_.z();
+    if (sx >= blocks_.x()) sx -= blocks_.x();
+    if (sy >= blocks_.y()) sy -= blocks_.y();
+    if (sz >= blocks_.z()) sz -= blocks_.z();
+    return (sz * blocks_.y() + sy) * blocks_.x() + sx;
+  }
+  /// Whether global block (gbx, gby, gbz) lies inside the window.
+  bool containsBlock(int gbx, int gby, int gbz) const {
+    return static_cast<unsigned>(gbx - origin_block_.x()) < static_cast<unsigned>(blocks_.x()) &&
+           static_cast<unsigned>(gby - origin_block_.y()) < static_cast<unsigned>(blocks_.y()) &&
+           static_cast<unsigned>(gbz - origin_block_.z()) < static_cast<unsigned>(blocks_.z());
   }
   Eigen::Vector3i globalBlockOfStorage(int storage_block) const;
   const Voxel* blockData(int storage_block) const { return voxels_.data() + std::size_t(storage_block) * kBlockVoxels; }
@@ -127,8 +144,15 @@ class TsdfVolume {
 
  private:
   void clearStorageBlock(int storage_block);
-  void markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool only_with_data);
-  void markBlock(const Eigen::Vector3i& global_block, bool only_with_data);
+  void markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+  void markCarvingCandidates(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera, float dmin);
+  void markBlock(const Eigen::Vector3i& global_block) {
+    if (!containsBlock(global_block.x(), global_block.y(), global_block.z())) return;
+    const int s = storageBlockInWindow(global_block.x(), global_block.y(), global_block.z());
+    if (block_stamp_[s] == stamp_) return;
+    block_stamp_[s] = stamp_;
+    active_.push_back(s);
+  }
 
   static int floorModPos(int a, int b) {
     const int r = a % b;
@@ -140,12 +164,18 @@ class TsdfVolume {
   double inv_voxel_size_;
   Eigen::Vector3i blocks_;        ///< blocks per axis
   Eigen::Vector3i origin_block_;  ///< global block index of the window's min corner
+  Eigen::Vector3i ring_offset_;   ///< floorMod(origin_block_, blocks_): storage slot of the min corner
   std::vector<Voxel> voxels_;
   std::vector<std::uint8_t> block_has_data_;
   std::vector<float> block_min_sdf_;  ///< per storage block, +inf when empty
   std::vector<std::uint32_t> block_stamp_;
   std::uint32_t stamp_ = 0;
   std::vector<int> active_;  ///< storage blocks touched by the current frame (capacity = all)
+  /// Per-frame summary of the depth image in kTilePx x kTilePx tiles: farthest valid depth
+  /// (-inf when none), for the block-level carving test.
+  static constexpr int kTilePx = 16;
+  int tiles_x_ = 0, tiles_y_ = 0;
+  std::vector<float> tile_max_depth_;
   std::vector<std::int64_t> worker_updates_, worker_carved_;
   mutable std::unique_ptr<WorkerPool> pool_;
 };
