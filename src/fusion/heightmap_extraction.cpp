@@ -21,103 +21,116 @@ HeightmapExtractionOptions HeightmapExtractionOptions::fromConfig(const FusionCo
   return o;
 }
 
-void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapExtractionOptions& options) {
-  const Eigen::Vector3i dims = volume.dims();
+void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapExtractionOptions& options, int cx0, int cy0, int cx1,
+                                     int cy1) {
   const Eigen::Vector3i o = volume.originVoxel();
-  nx_ = dims.x();
-  ny_ = dims.y();
-  vs_ = volume.voxelSize();
-  origin_ = volume.minCorner().head<2>();
-  const std::size_t n = std::size_t(nx_) * ny_;
+  const Eigen::Vector3i ob = volume.originBlock();
+  cx0_ = cx0;
+  cy0_ = cy0;
+  cw_ = std::max(0, cx1 - cx0);
+  ch_ = std::max(0, cy1 - cy0);
+  const std::size_t n = std::size_t(cw_) * ch_;
   z_.assign(n, NAN);
   var_.assign(n, NAN);
   obs_.assign(n, 0);
   normal_.assign(n, Eigen::Vector3f::Constant(NAN));
+  if (n == 0) return;
   const float min_q = static_cast<float>(options.min_weight) * Voxel::kWeightScale;
   const int min_obs = options.min_observations;
   const float vs = static_cast<float>(vs_);
   const float sref2 = static_cast<float>(options.weight_reference_sigma_m * options.weight_reference_sigma_m);
-  const int kB = TsdfVolume::kBlock;
+  constexpr int kB = TsdfVolume::kBlock;
   const int nbz = volume.blocksPerAxis().z();
-  const int nbx = volume.blocksPerAxis().x(), nby = volume.blocksPerAxis().y();
-  std::atomic<int> next{0};
+  const int bx0 = cx0 / kB, bx1 = (cx1 - 1) / kB, by0 = cy0 / kB, by1 = (cy1 - 1) / kB;
+  std::atomic<int> next{by0};
+  column_blocks_.resize(std::size_t(volume.workers().threads()) * nbz);
 
   auto usableAt = [&](const Eigen::Vector3i& g) -> const Voxel* {
     const Voxel* v = volume.voxel(g);
     return v && TsdfVolume::usable(*v, min_q, min_obs) ? v : nullptr;
   };
 
-  auto scanColumn = [&](int ix, int iy) {
-    const int gx = o.x() + ix, gy = o.y() + iy;
-    const Voxel* above = nullptr;
-    int above_z = 0;
-    for (int bz = nbz - 1; bz >= 0; --bz) {
-      const int gz_block = o.z() + bz * kB;
-      if (!volume.blockHasData(Eigen::Vector3i(gx, gy, gz_block))) {
-        above = nullptr;
-        continue;
-      }
-      for (int lz = kB - 1; lz >= 0; --lz) {
-        const int gz = gz_block + lz;
-        const Voxel* v = usableAt(Eigen::Vector3i(gx, gy, gz));
-        if (!v) {
-          above = nullptr;
-          continue;
-        }
-        if (above && above->sdf_m > 0 && v->sdf_m <= 0) {
-          const float frac = above->sdf_m / (above->sdf_m - v->sdf_m);  // from the upper voxel down
-          const float z_upper = (gz + 1.5f) * vs;
-          const std::size_t idx = std::size_t(iy) * nx_ + ix;
-          z_[idx] = z_upper - frac * vs;
-          const float W = std::min(above->weight(), v->weight());
-          var_[idx] = sref2 / W + vs * vs / 12.0f;
-          obs_[idx] = std::min(above->observations, v->observations);
-          // Normal: SDF gradient at the lower voxel, central differences where available.
-          Eigen::Vector3f grad;
-          bool ok = true;
-          for (int a = 0; a < 3 && ok; ++a) {
-            Eigen::Vector3i e = Eigen::Vector3i::Zero();
-            e[a] = 1;
-            const Eigen::Vector3i g(gx, gy, gz);
-            const Voxel* p = usableAt(g + e);
-            const Voxel* m = usableAt(g - e);
-            if (p && m) grad[a] = (p->sdf_m - m->sdf_m) * 0.5f;
-            else if (p) grad[a] = p->sdf_m - v->sdf_m;
-            else if (m) grad[a] = v->sdf_m - m->sdf_m;
-            else ok = false;
-          }
-          if (ok && grad.norm() > 1e-9f) normal_[idx] = grad.normalized();
-          return;
-        }
-        above = v;
-        above_z = gz;
-      }
-    }
-    (void)above_z;
-  };
-
-  // Columns in parallel, a row of blocks at a time; columns whose blocks are all empty cost a
-  // handful of flag reads.
-  auto work = [&](int) {
+  // One block column at a time: its blocks are looked up once, then each of its voxel columns
+  // is walked top-down through the blocks that hold data (a block without data, or a voxel
+  // failing the gates, breaks the column), and the first + to - crossing is the top surface.
+  auto work = [&](int worker) {
+    const Voxel** data = column_blocks_.data() + std::size_t(worker) * nbz;
     for (;;) {
-      const int iy = next.fetch_add(1, std::memory_order_relaxed);
-      if (iy >= ny_) break;
-      for (int ix = 0; ix < nx_; ++ix) scanColumn(ix, iy);
+      const int by = next.fetch_add(1, std::memory_order_relaxed);
+      if (by > by1) break;
+      for (int bx = bx0; bx <= bx1; ++bx) {
+        bool any = false;
+        for (int bz = 0; bz < nbz; ++bz) {
+          const int s = volume.storageBlockInWindow(ob.x() + bx, ob.y() + by, ob.z() + bz);
+          data[bz] = volume.storageBlockHasData(s) ? volume.blockData(s) : nullptr;
+          any = any || data[bz];
+        }
+        if (!any) continue;
+        const int ly0 = std::max(0, cy0 - by * kB), ly1 = std::min(kB, cy1 - by * kB);
+        const int lx0 = std::max(0, cx0 - bx * kB), lx1 = std::min(kB, cx1 - bx * kB);
+        for (int ly = ly0; ly < ly1; ++ly)
+          for (int lx = lx0; lx < lx1; ++lx) {
+            const int ix = bx * kB + lx, iy = by * kB + ly;
+            const Voxel* above = nullptr;
+            bool found = false;
+            for (int bz = nbz - 1; bz >= 0 && !found; --bz) {
+              if (!data[bz]) {
+                above = nullptr;
+                continue;
+              }
+              const Voxel* column = data[bz] + ly * kB + lx;
+              for (int lz = kB - 1; lz >= 0; --lz) {
+                const Voxel* v = column + lz * kB * kB;
+                if (!TsdfVolume::usable(*v, min_q, min_obs)) {
+                  above = nullptr;
+                  continue;
+                }
+                if (above && above->sdf_m > 0 && v->sdf_m <= 0) {
+                  const int gz = o.z() + bz * kB + lz;
+                  const float frac = above->sdf_m / (above->sdf_m - v->sdf_m);  // from the upper voxel down
+                  const float z_upper = (gz + 1.5f) * vs;
+                  const std::size_t idx = std::size_t(iy - cy0) * cw_ + (ix - cx0);
+                  z_[idx] = z_upper - frac * vs;
+                  const float W = std::min(above->weight(), v->weight());
+                  var_[idx] = sref2 / W + vs * vs / 12.0f;
+                  obs_[idx] = std::min(above->observations, v->observations);
+                  // Normal: SDF gradient at the lower voxel, central differences where available.
+                  Eigen::Vector3f grad;
+                  bool ok = true;
+                  const Eigen::Vector3i g(o.x() + ix, o.y() + iy, gz);
+                  for (int a = 0; a < 3 && ok; ++a) {
+                    Eigen::Vector3i e = Eigen::Vector3i::Zero();
+                    e[a] = 1;
+                    const Voxel* p = usableAt(g + e);
+                    const Voxel* m = usableAt(g - e);
+                    if (p && m) grad[a] = (p->sdf_m - m->sdf_m) * 0.5f;
+                    else if (p) grad[a] = p->sdf_m - v->sdf_m;
+                    else if (m) grad[a] = v->sdf_m - m->sdf_m;
+                    else ok = false;
+                  }
+                  if (ok && grad.norm() > 1e-9f) normal_[idx] = grad.normalized();
+                  found = true;
+                  break;
+                }
+                above = v;
+              }
+            }
+          }
+      }
     }
   };
-  (void)nbx;
-  (void)nby;
   volume.workers().forEachWorker(work);
 }
 
 bool HeightmapExtractor::columnAt(double x, double y, float& z, float& var, int& obs, Eigen::Vector3f& n) const {
-  const double gx = (x - origin_.x()) / vs_ - 0.5, gy = (y - origin_.y()) / vs_ - 0.5;
+  // Window-relative column coordinates, then relative to the scanned region.
+  const double gx = (x - origin_.x()) / vs_ - 0.5 - cx0_, gy = (y - origin_.y()) / vs_ - 0.5 - cy0_;
   const int ix = static_cast<int>(std::lround(gx)), iy = static_cast<int>(std::lround(gy));
-  if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) return false;
-  const std::size_t nearest = std::size_t(iy) * nx_ + ix;
+  if (ix < 0 || iy < 0 || ix >= cw_ || iy >= ch_) return false;
+  const std::size_t nearest = std::size_t(iy) * cw_ + ix;
   const int x0 = static_cast<int>(std::floor(gx)), y0 = static_cast<int>(std::floor(gy));
-  if (x0 >= 0 && y0 >= 0 && x0 + 1 < nx_ && y0 + 1 < ny_) {
-    const std::size_t i00 = std::size_t(y0) * nx_ + x0, i10 = i00 + 1, i01 = i00 + nx_, i11 = i01 + 1;
+  if (x0 >= 0 && y0 >= 0 && x0 + 1 < cw_ && y0 + 1 < ch_) {
+    const std::size_t i00 = std::size_t(y0) * cw_ + x0, i10 = i00 + 1, i01 = i00 + cw_, i11 = i01 + 1;
     const float a = z_[i00], b = z_[i10], c = z_[i01], d = z_[i11];
     if (a == a && b == b && c == c && d == d) {
       const float lo = std::min(std::min(a, b), std::min(c, d)), hi = std::max(std::max(a, b), std::max(c, d));
@@ -144,18 +157,51 @@ Heightmap HeightmapExtractor::extract(const TsdfVolume& volume, const Eigen::Iso
                                       const HeightmapExtractionOptions& options) {
   if (!T_HW_CW.matrix().allFinite()) fail(ErrorCategory::Input, "heightmap extraction: T_HW_CW is not finite");
   if (!(options.resolution_m > 0)) fail(ErrorCategory::Config, "heightmap extraction: resolution must be positive");
-  scanColumns(volume, options);
+  const Eigen::Vector3i dims = volume.dims();
+  nx_ = dims.x();
+  ny_ = dims.y();
+  vs_ = volume.voxelSize();
+  origin_ = volume.minCorner().head<2>();
+  const Eigen::Vector3d lo = volume.minCorner(), hi = volume.maxCorner();
+  const double z_mid_cw = 0.5 * (lo.z() + hi.z());
+  const Eigen::Isometry3d T_CW_HW = T_HW_CW.inverse();
 
   GridGeometry geometry;
+  int cx0 = 0, cy0 = 0, cx1 = nx_, cy1 = ny_;
   if (options.geometry) {
     geometry = *options.geometry;
-  } else {
-    // Footprint of the window's xy rectangle mapped into H:W (at the window's mid height).
-    const Eigen::Vector3d lo = volume.minCorner(), hi = volume.maxCorner();
-    const double zc = 0.5 * (lo.z() + hi.z());
+    geometry.validate();
+    // Columns the grid can reach: its corners on the vertical lines of H:W, met anywhere between
+    // the window's floor and ceiling and where the first guess below starts (H:W height 0),
+    // mapped into C:W; plus two columns for the bilinear blend and the tilt correction.
     double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
     for (int c = 0; c < 4; ++c) {
-      const Eigen::Vector3d p = T_HW_CW * Eigen::Vector3d(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), zc);
+      const Eigen::Vector2d corner(c & 1 ? geometry.xMax() : geometry.xMin(), c & 2 ? geometry.yMax() : geometry.yMin());
+      const Eigen::Vector3d start = T_CW_HW * Eigen::Vector3d(corner.x(), corner.y(), 0.0);
+      const Eigen::Vector3d dir = T_CW_HW.linear().col(2);
+      Eigen::Vector3d pts[3] = {start, start, start};
+      if (std::abs(dir.z()) > 1e-9) {
+        pts[1] = start + dir * ((lo.z() - start.z()) / dir.z());
+        pts[2] = start + dir * ((hi.z() - start.z()) / dir.z());
+      }
+      for (const Eigen::Vector3d& p : pts) {
+        x0 = std::min(x0, p.x());
+        x1 = std::max(x1, p.x());
+        y0 = std::min(y0, p.y());
+        y1 = std::max(y1, p.y());
+      }
+    }
+    constexpr int kMargin = 2;
+    auto column = [&](double v, double o) { return (v - o) / vs_ - 0.5; };
+    cx0 = static_cast<int>(std::clamp(std::floor(column(x0, origin_.x())) - kMargin, 0.0, double(nx_)));
+    cy0 = static_cast<int>(std::clamp(std::floor(column(y0, origin_.y())) - kMargin, 0.0, double(ny_)));
+    cx1 = static_cast<int>(std::clamp(std::ceil(column(x1, origin_.x())) + kMargin + 1, 0.0, double(nx_)));
+    cy1 = static_cast<int>(std::clamp(std::ceil(column(y1, origin_.y())) + kMargin + 1, 0.0, double(ny_)));
+  } else {
+    // Footprint of the window's xy rectangle mapped into H:W (at the window's mid height).
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (int c = 0; c < 4; ++c) {
+      const Eigen::Vector3d p = T_HW_CW * Eigen::Vector3d(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), z_mid_cw);
       x0 = std::min(x0, p.x());
       x1 = std::max(x1, p.x());
       y0 = std::min(y0, p.y());
@@ -165,46 +211,53 @@ Heightmap HeightmapExtractor::extract(const TsdfVolume& volume, const Eigen::Iso
     const double r = options.resolution_m;
     geometry = GridGeometry::covering(std::floor(x0 / r + 1e-6) * r, std::ceil(x1 / r - 1e-6) * r,
                                       std::floor(y0 / r + 1e-6) * r, std::ceil(y1 / r - 1e-6) * r, r);
+    geometry.validate();
   }
-  geometry.validate();
+  scanColumns(volume, options, cx0, cy0, cx1, cy1);
+
   Heightmap map = Heightmap::allocate(geometry, "humanoid");
-  const Eigen::Isometry3d T_CW_HW = T_HW_CW.inverse();
   const Eigen::Matrix3d R_HW_CW = T_HW_CW.linear();
-  const double z_mid_cw = 0.5 * (volume.minCorner().z() + volume.maxCorner().z());
-  for (int r = 0; r < geometry.rows; ++r)
-    for (int c = 0; c < geometry.cols; ++c) {
-      const Eigen::Vector2d cell = geometry.cellCenter(r, c);
-      // Vertical line through the cell in H:W, met at the window's mid height, then corrected
-      // once for the tilt between the frames so that the surface point lands in this cell.
-      Eigen::Vector3d p_cw = T_CW_HW * Eigen::Vector3d(cell.x(), cell.y(), 0.0);
-      p_cw.z() = z_mid_cw;
-      float z, var;
-      int obs;
-      Eigen::Vector3f n;
-      Eigen::Vector3d q;
-      bool ok = false;
-      for (int iter = 0; iter < 2; ++iter) {
-        if (!columnAt(p_cw.x(), p_cw.y(), z, var, obs, n)) {
-          ok = false;
-          break;
+  std::atomic<int> next_row{0};
+  auto work = [&](int) {
+    for (;;) {
+      const int r = next_row.fetch_add(1, std::memory_order_relaxed);
+      if (r >= geometry.rows) break;
+      for (int c = 0; c < geometry.cols; ++c) {
+        const Eigen::Vector2d cell = geometry.cellCenter(r, c);
+        // Vertical line through the cell in H:W, met at the window's mid height, then corrected
+        // once for the tilt between the frames so that the surface point lands in this cell.
+        Eigen::Vector3d p_cw = T_CW_HW * Eigen::Vector3d(cell.x(), cell.y(), 0.0);
+        p_cw.z() = z_mid_cw;
+        float z, var;
+        int obs;
+        Eigen::Vector3f n;
+        Eigen::Vector3d q;
+        bool ok = false;
+        for (int iter = 0; iter < 2; ++iter) {
+          if (!columnAt(p_cw.x(), p_cw.y(), z, var, obs, n)) {
+            ok = false;
+            break;
+          }
+          ok = true;
+          q = T_HW_CW * Eigen::Vector3d(p_cw.x(), p_cw.y(), z);
+          const Eigen::Vector3d delta_h(q.x() - cell.x(), q.y() - cell.y(), 0.0);
+          if (delta_h.norm() < 1e-4 * options.resolution_m) break;
+          p_cw -= T_CW_HW.linear() * delta_h;
         }
-        ok = true;
-        q = T_HW_CW * Eigen::Vector3d(p_cw.x(), p_cw.y(), z);
-        const Eigen::Vector3d delta_h(q.x() - cell.x(), q.y() - cell.y(), 0.0);
-        if (delta_h.norm() < 1e-4 * options.resolution_m) break;
-        p_cw -= T_CW_HW.linear() * delta_h;
-      }
-      if (!ok) continue;
-      map.height(r, c) = static_cast<float>(q.z());
-      map.variance(r, c) = var;
-      map.observations(r, c) = obs;
-      if (n.allFinite()) {
-        const Eigen::Vector3d nh = R_HW_CW * n.cast<double>();
-        map.normal_x(r, c) = static_cast<float>(nh.x());
-        map.normal_y(r, c) = static_cast<float>(nh.y());
-        map.normal_z(r, c) = static_cast<float>(nh.z());
+        if (!ok) continue;
+        map.height(r, c) = static_cast<float>(q.z());
+        map.variance(r, c) = var;
+        map.observations(r, c) = obs;
+        if (n.allFinite()) {
+          const Eigen::Vector3d nh = R_HW_CW * n.cast<double>();
+          map.normal_x(r, c) = static_cast<float>(nh.x());
+          map.normal_y(r, c) = static_cast<float>(nh.y());
+          map.normal_z(r, c) = static_cast<float>(nh.z());
+        }
       }
     }
+  };
+  volume.workers().forEachWorker(work);
   return map;
 }
 

@@ -397,6 +397,70 @@ TEST(Heightmap, EquationOneMovesTheMapIntoTheHumanoidFrame) {
   EXPECT_NEAR(*h_floor, 0.6 * std::tan(1.0 * M_PI / 180), 0.002);
 }
 
+// The walking loop asks for a sub-window of the volume every replan: the extraction must scan
+// only the columns that sub-window reaches and give exactly the cells of the full extraction.
+TEST(Heightmap, SubWindowEqualsTheFullExtraction) {
+  SyntheticScene scene;
+  scene.boxes.push_back({{0.1, -0.3, 0.0}, {0.5, 0.1, 0.153}});
+  scene.boxes.push_back({{0.6, -0.2, 0.0}, {0.9, 0.3, 0.282}});
+  FusionConfig cfg = smallConfig();
+  TsdfVolume vol(cfg);
+  vol.centreOn({0.2, 0, 0.25});
+  integrateViews(vol, scene, testCamera(), 12);
+  const HeightmapExtractionOptions full_opts = HeightmapExtractionOptions::fromConfig(cfg);
+  // Level with a yaw and offset, and tilted (roll 1 deg, pitch 3 deg) as Eq. 1 can give.
+  for (const Eigen::Isometry3d& T_HW_CW :
+       {poseFromXYZRPY(0.4, -0.2, 0.1, 0, 0, 0.3), poseFromXYZRPY(0.1, 0.05, -0.05, 1.0 * M_PI / 180, 3.0 * M_PI / 180, 0.1)}) {
+    HeightmapExtractor extractor;
+    const Heightmap full = extractor.extract(vol, T_HW_CW, full_opts);
+    const int full_columns = extractor.scannedColumns();
+    ASSERT_GT(full.coverage(), 0.2);
+    // A window of 40% x 50% of the full grid (on the full grid's lattice), and one that sticks
+    // out of the volume's footprint.
+    const int r0s[2] = {full.geometry.rows / 4, -10}, c0s[2] = {full.geometry.cols / 3, full.geometry.cols - 30};
+    for (int k = 0; k < 2; ++k) {
+      GridGeometry sub = full.geometry;
+      sub.rows = full.geometry.rows / 2;
+      sub.cols = full.geometry.cols * 2 / 5;
+      sub.origin = full.geometry.origin + Eigen::Vector2d(c0s[k], r0s[k]) * full.geometry.resolution_m;
+      HeightmapExtractionOptions opts = full_opts;
+      opts.geometry = sub;
+      const Heightmap part = extractor.extract(vol, T_HW_CW, opts);
+      ASSERT_EQ(part.geometry, sub);
+      if (k == 0) {
+        // In proportion to the sub-window: its C:W bounding box (the yaw of 0.3 rad makes it about
+        // 1.6 x the window's area) plus a margin, well below the whole window.
+        EXPECT_LT(extractor.scannedColumns(), 1.8 * sub.rows * sub.cols);
+        EXPECT_LT(extractor.scannedColumns(), 0.6 * full_columns);
+      }
+      int compared = 0, known = 0;
+      for (int r = 0; r < sub.rows; ++r)
+        for (int c = 0; c < sub.cols; ++c) {
+          const int fr = r + r0s[k], fc = c + c0s[k];
+          if (!full.geometry.inside(fr, fc)) {
+            EXPECT_FALSE(part.known(r, c)) << "cell " << r << "," << c << " outside the volume's footprint";
+            continue;
+          }
+          ++compared;
+          ASSERT_EQ(part.known(r, c), full.known(fr, fc)) << "cell " << r << "," << c;
+          if (!part.known(r, c)) continue;
+          ++known;
+          EXPECT_NEAR(part.height(r, c), full.height(fr, fc), 1e-6);
+          EXPECT_NEAR(part.variance(r, c), full.variance(fr, fc), 1e-9);
+          EXPECT_EQ(part.observations(r, c), full.observations(fr, fc));
+          if (std::isfinite(full.normal_z(fr, fc))) {
+            EXPECT_NEAR(part.normal_x(r, c), full.normal_x(fr, fc), 1e-6);
+            EXPECT_NEAR(part.normal_z(r, c), full.normal_z(fr, fc), 1e-6);
+          } else {
+            EXPECT_FALSE(std::isfinite(part.normal_z(r, c)));
+          }
+        }
+      EXPECT_GT(compared, 1000);
+      EXPECT_GT(known, 500);
+    }
+  }
+}
+
 TEST(Mesh, PlaneVerticesLieOnThePlane) {
   SyntheticScene scene;
   scene.ground_z = 0.033;

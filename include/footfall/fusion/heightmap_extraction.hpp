@@ -31,23 +31,29 @@ struct HeightmapExtractionOptions {
 };
 
 /// Top-surface columns of the window at voxel resolution (frame C:W). Kept as an object so that
-/// its buffers are reused from frame to frame.
+/// its buffers are reused from frame to frame. Only the columns the requested grid can reach
+/// are scanned, so a sub-window of the volume costs in proportion to its area.
 class HeightmapExtractor {
  public:
   /// Heightmap of `volume` in the humanoid frame. Cells with no gated zero crossing are NaN.
   Heightmap extract(const TsdfVolume& volume, const Eigen::Isometry3d& T_HW_CW, const HeightmapExtractionOptions& options);
+  /// Columns scanned by the last extract() (window-relative voxel columns, for tests).
+  int scannedColumns() const { return cw_ * ch_; }
 
  private:
-  void scanColumns(const TsdfVolume& volume, const HeightmapExtractionOptions& options);
+  /// Scans the columns [cx0, cx1) x [cy0, cy1) (window-relative) top-down, block by block.
+  void scanColumns(const TsdfVolume& volume, const HeightmapExtractionOptions& options, int cx0, int cy0, int cx1, int cy1);
   /// Column surface at world xy (C:W): nearest column, or bilinear when the four agree.
   bool columnAt(double x, double y, float& z, float& var, int& obs, Eigen::Vector3f& n) const;
 
-  int nx_ = 0, ny_ = 0;
+  int nx_ = 0, ny_ = 0;  ///< columns of the whole window
+  int cx0_ = 0, cy0_ = 0, cw_ = 0, ch_ = 0;  ///< scanned region (window-relative columns)
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  ///< xy of the window's min corner
   double vs_ = 0.01;
   std::vector<float> z_, var_;
   std::vector<int> obs_;
   std::vector<Eigen::Vector3f> normal_;
+  std::vector<const Voxel*> column_blocks_;  ///< per worker: the blocks of one block column
 };
 
 /// Convenience wrapper around HeightmapExtractor.
