@@ -52,6 +52,9 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   block_min_sdf_.assign(blockCount(), INFINITY);
   block_stamp_.assign(blockCount(), 0);
   active_.reserve(blockCount());
+  for (int a = 0; a < 3; ++a) super_dims_[a] = (blocks_[a] + kSuper - 1) / kSuper;
+  super_has_data_.assign(std::size_t(super_dims_.prod()), 0);
+  updateOccupancySummary();
   pool_ = std::make_unique<WorkerPool>(config_.threads);
   worker_updates_.assign(pool_->threads(), 0);
   worker_carved_.assign(pool_->threads(), 0);
@@ -82,6 +85,22 @@ void TsdfVolume::clearStorageBlock(int s) {
 
 void TsdfVolume::clear() {
   for (int s = 0; s < blockCount(); ++s) clearStorageBlock(s);
+  updateOccupancySummary();
+}
+
+void TsdfVolume::updateOccupancySummary() {
+  std::fill(super_has_data_.begin(), super_has_data_.end(), 0);
+  data_lo_ = blocks_;
+  data_hi_ = Eigen::Vector3i::Constant(-1);
+  for (int bz = 0; bz < blocks_.z(); ++bz)
+    for (int by = 0; by < blocks_.y(); ++by)
+      for (int bx = 0; bx < blocks_.x(); ++bx) {
+        if (!block_has_data_[storageBlockInWindow(origin_block_.x() + bx, origin_block_.y() + by, origin_block_.z() + bz)]) continue;
+        super_has_data_[(std::size_t(bz / kSuper) * super_dims_.y() + by / kSuper) * super_dims_.x() + bx / kSuper] = 1;
+        const Eigen::Vector3i b(bx, by, bz);
+        data_lo_ = data_lo_.cwiseMin(b);
+        data_hi_ = data_hi_.cwiseMax(b);
+      }
 }
 
 void TsdfVolume::moveTo(const Eigen::Vector3i& origin_voxel) {
@@ -98,6 +117,7 @@ void TsdfVolume::moveTo(const Eigen::Vector3i& origin_voxel) {
   }
   origin_block_ = nb;
   for (int a = 0; a < 3; ++a) ring_offset_[a] = floorMod(nb[a], blocks_[a]);
+  updateOccupancySummary();
 }
 
 void TsdfVolume::centreOn(const Eigen::Vector3d& c) {
@@ -400,6 +420,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
     worker_carved_[worker] = carved;
   };
   pool_->forEachWorker(work);
+  updateOccupancySummary();
   for (int w = 0; w < pool_->threads(); ++w) {
     stats.voxels_updated += worker_updates_[w];
     stats.voxels_carved += worker_carved_[w];

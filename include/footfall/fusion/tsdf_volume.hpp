@@ -112,6 +112,19 @@ class TsdfVolume {
   /// Number of voxels with weight > 0 (test/diagnostic; walks the whole window).
   std::int64_t countObserved() const;
 
+  // --- coarse occupancy (for empty-space skipping), refreshed by every change of the volume ----
+  /// Superblocks of kSuper^3 blocks in window-relative block coordinates (block b of the window,
+  /// counted from its min corner, is in superblock b / kSuper).
+  static constexpr int kSuper = 4;
+  Eigen::Vector3i superblocksPerAxis() const { return super_dims_; }
+  /// Whether any block of window-relative superblock (sx, sy, sz) holds data (inside the window).
+  bool superblockHasData(int sx, int sy, int sz) const {
+    return super_has_data_[(std::size_t(sz) * super_dims_.y() + sy) * super_dims_.x() + sx] != 0;
+  }
+  /// Window-relative block bounds [lo, hi] (inclusive) of all blocks with data; lo > hi when none.
+  Eigen::Vector3i dataBlocksMin() const { return data_lo_; }
+  Eigen::Vector3i dataBlocksMax() const { return data_hi_; }
+
   WorkerPool& workers() const { return *pool_; }
 
   // Storage layout helpers (public for raycast, extraction and mesh code in this module).
@@ -144,6 +157,7 @@ class TsdfVolume {
 
  private:
   void clearStorageBlock(int storage_block);
+  void updateOccupancySummary();
   void markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
   void markCarvingCandidates(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera, float dmin);
   void markBlock(const Eigen::Vector3i& global_block) {
@@ -176,6 +190,9 @@ class TsdfVolume {
   static constexpr int kTilePx = 16;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<float> tile_max_depth_;
+  Eigen::Vector3i super_dims_;
+  std::vector<std::uint8_t> super_has_data_;
+  Eigen::Vector3i data_lo_, data_hi_;
   std::vector<std::int64_t> worker_updates_, worker_carved_;
   mutable std::unique_ptr<WorkerPool> pool_;
 };
