@@ -106,6 +106,22 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return S;
 }
 
+/// H += w J J^T on the upper triangle (the lower one is filled once after accumulation); plain
+/// loops over the fixed 6 x 6 let the compiler unroll what Eigen's generic rank update does not.
+inline void addOuterUpper(Eigen::Matrix<double, 6, 6>& H, const Eigen::Matrix<double, 6, 1>& J, double w) {
+  for (int i = 0; i < 6; ++i) {
+    const double wi = w * J[i];
+    for (int j = i; j < 6; ++j) H(i, j) += wi * J[j];
+  }
+}
+
+/// lround() for pixel coordinates without the library call (ties may differ, never matters here).
+inline int roundToInt(float x) {
+  const float y = x + 0.5f;
+  const int i = static_cast<int>(y);
+  return i - (y < static_cast<float>(i));
+}
+
 /// Rotation vector of R (log map).
 Eigen::Vector3d logRotation(const Eigen::Matrix3d& R) {
   const Eigen::AngleAxisd aa(R);
@@ -259,8 +275,8 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
           const Eigen::Vector3f pw = R * pc + t;
           const Eigen::Vector3f pr = T_ref_inv * pw;
           if (pr.z() <= 0) continue;
-          const int mu = static_cast<int>(std::lround(fx * pr.x() / pr.z() + cx));
-          const int mv = static_cast<int>(std::lround(fy * pr.y() / pr.z() + cy));
+          const int mu = roundToInt(fx * pr.x() / pr.z() + cx);
+          const int mv = roundToInt(fy * pr.y() / pr.z() + cy);
           if (mu < 0 || mv < 0 || mu >= w || mv >= h) continue;
           const std::size_t m = std::size_t(mv) * w + mu;
           const Eigen::Vector3f& vm = L.model_vertex[m];
@@ -275,7 +291,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
           J.head<3>() = nmd;
           J.tail<3>() = pwd.cross(nmd);
           const double wgt = (std::abs(r) <= huber ? 1.0 : huber / std::abs(r)) * inv_s2;
-          A.H.selfadjointView<Eigen::Upper>().rankUpdate(J, wgt);
+          addOuterUpper(A.H, J, wgt);
           A.b += J * (wgt * r);
           A.r2 += r * r;
           ++A.inliers;
@@ -301,7 +317,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
           J.head<3>() = -gRt.transpose();
           J.tail<3>() = (gRt * skew(vm.cast<double>())).transpose();
           const double wgt = (std::abs(r) <= p_huber ? 1.0 : p_huber / std::abs(r)) * p_weight;
-          A.H.selfadjointView<Eigen::Upper>().rankUpdate(J, wgt);
+          addOuterUpper(A.H, J, wgt);
           A.b += J * (wgt * r);
           A.photo_r2 += r * r;
           ++A.photo_n;
@@ -380,8 +396,9 @@ TrackingResult CameraTracker::track(const FusionFrame& frame, const RaycastImage
   result.residual_rms_m = last.inliers > 0 ? std::sqrt(last.r2 / last.inliers) : INFINITY;
   result.photometric_rms = last.photo_n > 0 ? std::sqrt(last.photo_r2 / last.photo_n) : 0.0;
   {
-    // Conditioning of the geometric (ICP) problem alone.
-    accumulate(0, T, T_ref, false);
+    // Conditioning of the geometric (ICP) problem alone (the system just accumulated, unless it
+    // also holds the photometric term).
+    if (photometric) accumulate(0, T, T_ref, false);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(acc_[0].H);
     const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
     result.condition = lmax > 0 ? std::max(0.0, lmin) / lmax : 0.0;
