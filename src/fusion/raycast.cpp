@@ -131,7 +131,7 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
   const MarchGrid grid{volume, volume.originBlock(), dims.x(), dims.y(), dims.z(), static_cast<float>(vs), static_cast<float>(1.0 / vs),
                        static_cast<float>(options.min_weight) * Voxel::kWeightScale, options.min_observations};
   const float vsf = static_cast<float>(vs);
-  const float block_len = kB * vsf, super_len = kS * kB * vsf, inv_block_len = 1.0f / block_len;
+  const float block_len = kB * vsf, super_len = kS * kB * vsf;
   const float unknown_step = static_cast<float>(std::max(options.unknown_step_m, 0.5 * vs));
   const Eigen::Vector3f nan3 = Eigen::Vector3f::Constant(NAN);
   const Eigen::Vector3i data_lo = volume.dataBlocksMin(), data_hi = volume.dataBlocksMax();
