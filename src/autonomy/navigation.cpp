@@ -88,18 +88,28 @@ RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, dou
   return out;
 }
 
-Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double heading_rad, double behind_m, double ahead_m,
-                       double half_width_m) {
+MapWindow planningWindow(const Stance& stance, double heading_rad, double behind_m, double ahead_m, double half_width_m) {
   const Eigen::Vector2d d = direction(heading_rad), side(-d.y(), d.x());
   const Eigen::Vector2d mid = stance.midpoint().head<2>();
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  MapWindow w;
+  w.min_xy = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  w.max_xy = -w.min_xy;
   for (const double a : {-behind_m, ahead_m})
     for (const double l : {-half_width_m, half_width_m}) {
       const Eigen::Vector2d p = mid + a * d + l * side;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+      w.min_xy = w.min_xy.cwiseMin(p);
+      w.max_xy = w.max_xy.cwiseMax(p);
     }
-  const GridGeometry& g = map.geometry;
+  return w;
+}
+
+Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double heading_rad, double behind_m, double ahead_m,
+                       double half_width_m) {
+  return cropToWindow(map, planningWindow(stance, heading_rad, behind_m, ahead_m, half_width_m));
+}
+
+GridGeometry cropGeometry(const GridGeometry& g, const MapWindow& window) {
+  const Eigen::Vector2d &lo = window.min_xy, &hi = window.max_xy;
   // Whole cells, without letting rounding noise add a column.
   auto cell = [&](double v, double o, bool up) {
     const double u = (v - o) / g.resolution_m;
@@ -109,14 +119,26 @@ Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double headin
   const int r0 = std::max(0, cell(lo.y(), g.origin.y(), false)), r1 = std::min(g.rows, cell(hi.y(), g.origin.y(), true));
   GridGeometry crop = g;
   if (r1 <= r0 || c1 <= c0) {
-    // The window misses the map: one unknown cell at the stance (segmentation finds nothing).
-    crop.rows = crop.cols = 1;
-    crop.origin = mid;
-    return Heightmap::allocate(crop, map.frame);
+    crop.rows = crop.cols = 0;
+    crop.origin = 0.5 * (lo + hi);
+    return crop;
   }
   crop.rows = r1 - r0;
   crop.cols = c1 - c0;
   crop.origin = g.origin + Eigen::Vector2d(c0 * g.resolution_m, r0 * g.resolution_m);
+  return crop;
+}
+
+Heightmap cropToWindow(const Heightmap& map, const MapWindow& window) {
+  const GridGeometry& g = map.geometry;
+  GridGeometry crop = cropGeometry(g, window);
+  if (crop.rows == 0) {
+    // The window misses the map: one unknown cell at its centre (segmentation finds nothing).
+    crop.rows = crop.cols = 1;
+    return Heightmap::allocate(crop, map.frame);
+  }
+  const int r0 = static_cast<int>(std::lround((crop.origin.y() - g.origin.y()) / g.resolution_m));
+  const int c0 = static_cast<int>(std::lround((crop.origin.x() - g.origin.x()) / g.resolution_m));
   Heightmap out = Heightmap::allocate(crop, map.frame);
   auto copy = [&](auto& dst, const auto& src) {
     if (src.rows() == g.rows && src.cols() == g.cols) dst = src.block(r0, c0, crop.rows, crop.cols);
@@ -147,6 +169,12 @@ Stance predictStance(const Stance& current, const Footstep& target) {
   Stance next = current;
   next.foot(target.side) = target;
   return next;
+}
+
+std::shared_ptr<const Heightmap> Perception::snapshotWindow(const MapWindow& window) {
+  auto map = snapshot();
+  if (!map) return nullptr;
+  return std::make_shared<const Heightmap>(cropToWindow(*map, window));
 }
 
 }  // namespace footfall::autonomy

@@ -211,9 +211,11 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       worker.waitUntil(t_s);
     }
   };
-  auto takeSnapshot = [&] {
+  // Only the part of the map the replanning reads (cropped again, exactly, in replan()).
+  auto takeSnapshot = [&](const Stance& stance) {
     ScopedTimer t(*result.profiler, "snapshot");
-    return perception.snapshot();
+    return perception.snapshotWindow(
+        planningWindow(stance, cfg.heading_rad, cfg.segment_behind_m, cfg.plan_reach_m, cfg.segment_half_width_m));
   };
 
   std::deque<Footstep> queue;
@@ -270,7 +272,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         }
         waitForPerception(t);
         const Clock::time_point start = Clock::now();
-        ReplanEvent ev = replan(stages, takeSnapshot(), robot.stanceEstimate(), next_swing, nullptr, course_line_origin, options,
+        ReplanEvent ev = replan(stages, takeSnapshot(robot.stanceEstimate()), robot.stanceEstimate(), next_swing, nullptr, course_line_origin, options,
                                 *result.profiler, start);
         ev.time_s = t;
         ev.executed_steps = static_cast<int>(result.steps.size());
@@ -307,7 +309,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       const Stance predicted = predictStance(robot.stanceEstimate(), step);
       waitForPerception(t);
       const Clock::time_point liftoff_wall = Clock::now();
-      auto snapshot = takeSnapshot();
+      auto snapshot = takeSnapshot(predicted);
       const FootstepPlan previous = queued_plan;
       auto pending = std::async(std::launch::async, [&, snapshot, predicted, previous, side = opposite(step.side)] {
         return replan(stages, snapshot, predicted, side, &previous, course_line_origin, options, *result.profiler, liftoff_wall);

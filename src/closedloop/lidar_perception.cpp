@@ -96,14 +96,18 @@ std::int64_t LidarPerception::pointCount() const {
   return points_;
 }
 
-Heightmap LidarPerception::build(const GridGeometry& window) const {
+Heightmap LidarPerception::build(const GridGeometry& full, const GridGeometry& window) const {
   Heightmap map = Heightmap::allocate(window, "humanoid");
+  // Cell centres are taken from the whole grid, so that a window's cells are bit-identical to the
+  // same cells of the whole map (a centre can lie exactly on an accumulator cell's edge).
+  const int r0 = static_cast<int>(std::lround((window.origin.y() - full.origin.y()) / full.resolution_m));
+  const int c0 = static_cast<int>(std::lround((window.origin.x() - full.origin.x()) / full.resolution_m));
   const int k = config_.sim.lidar.map_fit_half_width_cells;
   const double res = grid_.resolution_m;
   const double noise_var = config_.sim.lidar.range_noise_m * config_.sim.lidar.range_noise_m;
   for (int r = 0; r < window.rows; ++r)
     for (int c = 0; c < window.cols; ++c) {
-      const Eigen::Vector2d xy = window.cellCenter(r, c);
+      const Eigen::Vector2d xy = full.cellCenter(r0 + r, c0 + c);
       const auto cell = grid_.cellAt(xy.x(), xy.y());
       if (!cell) continue;
       // Moments of the window's returns about xy: each cell's are shifted by its centre's offset.
@@ -161,8 +165,19 @@ Heightmap LidarPerception::build(const GridGeometry& window) const {
 std::shared_ptr<const Heightmap> LidarPerception::snapshot() {
   std::lock_guard lock(mutex_);
   if (next_line_ == 0) return nullptr;
-  const GridGeometry window = mapWindow(last_estimate_camera_, config_.fusion, config_.fusion.heightmap_resolution_m);
-  auto map = std::make_shared<Heightmap>(build(window));
+  const GridGeometry full = mapWindow(last_estimate_camera_, config_.fusion, config_.fusion.heightmap_resolution_m);
+  return snapshotOn(full, full);
+}
+
+std::shared_ptr<const Heightmap> LidarPerception::snapshotWindow(const autonomy::MapWindow& window) {
+  std::lock_guard lock(mutex_);
+  if (next_line_ == 0) return nullptr;
+  const GridGeometry full = mapWindow(last_estimate_camera_, config_.fusion, config_.fusion.heightmap_resolution_m);
+  return snapshotOn(full, windowCells(full, window));
+}
+
+std::shared_ptr<const Heightmap> LidarPerception::snapshotOn(const GridGeometry& full, const GridGeometry& window) const {
+  auto map = std::make_shared<Heightmap>(build(full, window));
   // The range noise of the mean of a cell's returns, about the accuracy of the map itself.
   fillStartGround(*map, start_stance_, config_.autonomy.start_ground_prior_radius_m, config_.terrain.min_observations,
                   config_.sim.lidar.range_noise_m / 3.0);
@@ -171,7 +186,7 @@ std::shared_ptr<const Heightmap> LidarPerception::snapshot() {
 
 Heightmap LidarPerception::accumulated() const {
   std::lock_guard lock(mutex_);
-  return build(grid_);
+  return build(grid_, grid_);
 }
 
 }  // namespace footfall::closedloop

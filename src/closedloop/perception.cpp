@@ -5,8 +5,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "footfall/autonomy/navigation.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/pose.hpp"
+#include "footfall/fusion/frame.hpp"
 #include "footfall/stereo/depth.hpp"
 #include "footfall/stereo/speckle.hpp"
 
@@ -112,21 +114,50 @@ double GroundTruthPerception::currentTime() const {
 std::shared_ptr<const Heightmap> GroundTruthPerception::snapshot() {
   std::lock_guard lock(mutex_);
   if (next_frame_ == 0) return nullptr;
-  Heightmap seen = truth_;
+  return build(mapWindow(T_estimate_world_ * last_camera_world_, config_.fusion, truth_.geometry.resolution_m));
+}
+
+std::shared_ptr<const Heightmap> GroundTruthPerception::snapshotWindow(const autonomy::MapWindow& window) {
+  std::lock_guard lock(mutex_);
+  if (next_frame_ == 0) return nullptr;
+  return build(windowCells(mapWindow(T_estimate_world_ * last_camera_world_, config_.fusion, truth_.geometry.resolution_m), window));
+}
+
+std::shared_ptr<const Heightmap> GroundTruthPerception::build(const GridGeometry& cells) const {
+  // Only the course cells that the output grid can reach (plus a margin for the estimate's
+  // offset from the truth) are copied and masked.
+  const Eigen::Isometry3d T_world_estimate = T_estimate_world_.inverse();
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d p = T_world_estimate * Eigen::Vector3d(k & 1 ? cells.xMax() : cells.xMin(), k & 2 ? cells.yMax() : cells.yMin(), 0.0);
+    lo = lo.cwiseMin(p.head<2>());
+    hi = hi.cwiseMax(p.head<2>());
+  }
+  const double margin = 2.0 * truth_.geometry.resolution_m;
+  Heightmap seen = autonomy::cropToWindow(truth_, {lo.array() - margin, hi.array() + margin});
+  const int r0 = static_cast<int>(std::lround((seen.geometry.origin.y() - truth_.geometry.origin.y()) / truth_.geometry.resolution_m));
+  const int c0 = static_cast<int>(std::lround((seen.geometry.origin.x() - truth_.geometry.origin.x()) / truth_.geometry.resolution_m));
   for (int r = 0; r < seen.geometry.rows; ++r)
     for (int c = 0; c < seen.geometry.cols; ++c) {
       // Ground truth is exact: one sighting makes a cell fully observed.
-      seen.observations(r, c) = seen_(r, c) > 0 ? kGroundTruthObservations : 0;
-      if (seen_(r, c) == 0) {
+      const bool was_seen = truth_.geometry.inside(r0 + r, c0 + c) && seen_(r0 + r, c0 + c) > 0;
+      seen.observations(r, c) = was_seen ? kGroundTruthObservations : 0;
+      if (!was_seen) {
         seen.height(r, c) = kNaNf;
         seen.variance(r, c) = kNaNf;
       }
     }
   seen.frame = "humanoid";
-  // The same footprint as the fusion window (config.fusion), so that segmentation works on maps
-  // of the same size whatever the perception.
-  const GridGeometry window = mapWindow(T_estimate_world_ * last_camera_world_, config_.fusion, truth_.geometry.resolution_m);
-  return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, window));
+  return std::make_shared<const Heightmap>(transformHeightmap(seen, T_estimate_world_, cells));
+}
+
+GridGeometry windowCells(const GridGeometry& full, const autonomy::MapWindow& window) {
+  GridGeometry cells = autonomy::cropGeometry(full, window);
+  if (cells.rows == 0) {
+    // The window misses the map: one unknown cell (segmentation finds nothing there).
+    cells.rows = cells.cols = 1;
+  }
+  return cells;
 }
 
 int fillStartGround(Heightmap& map, const autonomy::Stance& start, double radius_m, int observations, double sigma_m) {
@@ -201,6 +232,15 @@ void StereoPerception::processFrame(int k, double tk) {
       depth.sigma_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
       depth.valid.setTo(0, grown);
     }
+    // Depth edges, as `footfall fuse` masks them: SGM fattens the foreground across every
+    // occlusion edge (a block's rim, a leg's silhouette), which fuses a ghost surface behind it.
+    if (config_.fusion.stereo_edge_mask_px > 0) {
+      CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
+      fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
+                             config_.fusion.stereo_edge_mask_px, config_.fusion.stereo_edge_jump_px,
+                             rig.left.fx * rig.baseline_m);
+      depth.valid.setTo(0, depth.depth_m != depth.depth_m);
+    }
   }
   valid_pixels_ += depth.validCount();
   total_pixels_ += static_cast<std::int64_t>(depth.width()) * depth.height();
@@ -248,7 +288,29 @@ double StereoPerception::currentTime() const {
 std::shared_ptr<const Heightmap> StereoPerception::snapshot() {
   std::lock_guard lock(mutex_);
   if (!has_frame_) return nullptr;
+  return build(std::nullopt);
+}
+
+std::shared_ptr<const Heightmap> StereoPerception::snapshotWindow(const autonomy::MapWindow& window) {
+  std::lock_guard lock(mutex_);
+  if (!has_frame_) return nullptr;
+  // The window's cells on the lattice of the whole-window map, so that both agree cell for cell.
+  const Eigen::Vector3d lo = volume_.minCorner(), hi = volume_.maxCorner();
+  const double zc = 0.5 * (lo.z() + hi.z()), res = config_.fusion.heightmap_resolution_m;
+  Eigen::Vector2d flo = Eigen::Vector2d::Constant(INFINITY), fhi = -flo;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d p = T_HW_CW_ * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), zc);
+    flo = flo.cwiseMin(p.head<2>());
+    fhi = fhi.cwiseMax(p.head<2>());
+  }
+  const GridGeometry full = GridGeometry::covering(std::floor(flo.x() / res + 1e-6) * res, std::ceil(fhi.x() / res - 1e-6) * res,
+                                                   std::floor(flo.y() / res + 1e-6) * res, std::ceil(fhi.y() / res - 1e-6) * res, res);
+  return build(windowCells(full, window));
+}
+
+std::shared_ptr<const Heightmap> StereoPerception::build(const std::optional<GridGeometry>& cells) {
   auto options = fusion::HeightmapExtractionOptions::fromConfig(config_.fusion);
+  options.geometry = cells;
   auto map = std::make_shared<Heightmap>(extractor_.extract(volume_, T_HW_CW_, options));
   // The prior's sigma: the foot's sole plane is known to about the fused map's own accuracy.
   fillStartGround(*map, start_stance_, config_.autonomy.start_ground_prior_radius_m, config_.fusion.min_observations, 0.005);

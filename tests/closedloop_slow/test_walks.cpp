@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "footfall/autonomy/navigation.hpp"
 #include "footfall/closedloop/perception.hpp"
 #include "footfall/closedloop/sim_robot.hpp"
 #include "footfall/closedloop/walk.hpp"
@@ -70,4 +71,23 @@ TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
   std::printf("stereo map vs ground truth: cells %zu, mean %.4f m, std %.4f m, p95 %.4f m\n", e.cells, e.mean_m, e.std_m,
               e.p95_abs_m);
   EXPECT_EQ(profiler.stats("perception_frame").count, 16u);
+
+  // What a liftoff reads: the window's cells, identical to the same cells of the whole map.
+  const autonomy::MapWindow window{{0.2, -0.6}, {1.9, 0.7}};
+  const auto part = stereo.snapshotWindow(window);
+  ASSERT_TRUE(part);
+  const Heightmap crop = autonomy::cropToWindow(*map, window);
+  ASSERT_EQ(part->geometry.rows, crop.geometry.rows);
+  ASSERT_EQ(part->geometry.cols, crop.geometry.cols);
+  EXPECT_LT((part->geometry.origin - crop.geometry.origin).norm(), 1e-9);
+  int known = 0;
+  for (int r = 0; r < crop.geometry.rows; ++r)
+    for (int c = 0; c < crop.geometry.cols; ++c) {
+      ASSERT_EQ(std::isfinite(part->height(r, c)), std::isfinite(crop.height(r, c))) << r << "," << c;
+      if (!std::isfinite(crop.height(r, c))) continue;
+      ++known;
+      EXPECT_NEAR(part->height(r, c), crop.height(r, c), 1e-6);
+      EXPECT_EQ(part->observations(r, c), crop.observations(r, c));
+    }
+  EXPECT_GT(known, crop.geometry.rows * crop.geometry.cols / 2);
 }

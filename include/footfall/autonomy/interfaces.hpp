@@ -55,6 +55,12 @@ class Robot {
   virtual StepOutcome completeStep() = 0;
 };
 
+/// An axis-aligned xy rectangle of the humanoid frame: the part of the map one replanning reads.
+struct MapWindow {
+  Eigen::Vector2d min_xy = Eigen::Vector2d::Zero();
+  Eigen::Vector2d max_xy = Eigen::Vector2d::Zero();
+};
+
 class Perception {
  public:
   virtual ~Perception() = default;
@@ -66,6 +72,10 @@ class Perception {
   /// An immutable copy of the current terrain map (humanoid frame). Safe to call while
   /// advanceTo runs on another thread; nullptr while nothing has been observed.
   virtual std::shared_ptr<const Heightmap> snapshot() = 0;
+  /// The cells of snapshot() that lie in `window` (same lattice), as the planner reads them at
+  /// every liftoff. The default crops the whole snapshot; a pipeline that builds its map on
+  /// demand overrides it to build only the window, which is what keeps liftoff latency low.
+  virtual std::shared_ptr<const Heightmap> snapshotWindow(const MapWindow& window);
   /// Simulated time by which the sensor has covered its field of view once (a spinning laser
   /// needs a spindle revolution; a camera sees all at once: 0). The loop's bounded wait for
   /// terrain (autonomy.max_wait_for_map_s) counts from then.

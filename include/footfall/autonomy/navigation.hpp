@@ -31,9 +31,18 @@ bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading
 RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, double heading_rad, double reach_m,
                              double yaw_window_rad);
 
-/// The cells of `map` inside the axis-aligned bounding box of the window from `behind_m` behind
-/// to `ahead_m` ahead of the stance midpoint along the heading, `half_width_m` to either side
-/// (same resolution and cell alignment; a single unknown cell when the window misses the map).
+/// The axis-aligned bounding box of the window from `behind_m` behind to `ahead_m` ahead of the
+/// stance midpoint along the heading, `half_width_m` to either side: the part of the map one
+/// replanning reads.
+MapWindow planningWindow(const Stance& stance, double heading_rad, double behind_m, double ahead_m, double half_width_m);
+
+/// The cells of grid `g` inside `window`: same resolution and cell alignment, rows = cols = 0
+/// when the window misses the grid.
+GridGeometry cropGeometry(const GridGeometry& g, const MapWindow& window);
+
+/// The cells of `map` inside `window` (same resolution and cell alignment; a single unknown cell
+/// when the window misses the map).
+Heightmap cropToWindow(const Heightmap& map, const MapWindow& window);
 Heightmap cropToWindow(const Heightmap& map, const Stance& stance, double heading_rad, double behind_m, double ahead_m,
                        double half_width_m);
 

@@ -31,6 +31,7 @@ class LidarPerception : public autonomy::Perception {
   double currentTime() const override;
   /// The map on the fusion window around the latest head pose.
   std::shared_ptr<const Heightmap> snapshot() override;
+  std::shared_ptr<const Heightmap> snapshotWindow(const autonomy::MapWindow& window) override;
   /// One spindle revolution: the ground near the feet is scanned with the fan pointing down,
   /// half a revolution after the fan pointing up scanned the ground farther ahead.
   double warmupTime() const override { return 360.0 / config_.sim.lidar.spin_rate_deg_s; }
@@ -40,7 +41,9 @@ class LidarPerception : public autonomy::Perception {
   std::int64_t pointCount() const;
 
  private:
-  Heightmap build(const GridGeometry& window) const;  // caller holds mutex_
+  /// The cells `window` of the map on grid `full` (a sub-grid of it). Caller holds mutex_.
+  Heightmap build(const GridGeometry& full, const GridGeometry& window) const;
+  std::shared_ptr<const Heightmap> snapshotOn(const GridGeometry& full, const GridGeometry& window) const;
 
   const sim::World& world_;
   const SimRobot& robot_;

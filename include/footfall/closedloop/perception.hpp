@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "footfall/autonomy/interfaces.hpp"
 #include "footfall/closedloop/sim_robot.hpp"
@@ -30,6 +31,9 @@ Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_ds
 /// camera along its heading) as a grid: every perception hands maps of this size to segmentation.
 GridGeometry mapWindow(const Eigen::Isometry3d& T_estimate_camera, const fusion::FusionConfig& fusion, double resolution_m);
 
+/// The cells of `full` inside `window` (same lattice); a single cell when the window misses it.
+GridGeometry windowCells(const GridGeometry& full, const autonomy::MapWindow& window);
+
 /// Fills the unobserved cells within `radius_m` of either start foot with the plane of that foot
 /// (height sigma `sigma_m`, `observations` observations), the ground the legs hide at the start
 /// (autonomy.start_ground_prior_radius_m). Observed cells are left as they are. Returns the
@@ -42,8 +46,11 @@ class GroundTruthPerception : public autonomy::Perception {
   void advanceTo(double t_s) override;
   double currentTime() const override;
   std::shared_ptr<const Heightmap> snapshot() override;
+  std::shared_ptr<const Heightmap> snapshotWindow(const autonomy::MapWindow& window) override;
 
  private:
+  std::shared_ptr<const Heightmap> build(const GridGeometry& cells) const;  // caller holds mutex_
+
   const sim::World& world_;
   const SimRobot& robot_;
   Config config_;
@@ -65,12 +72,15 @@ class StereoPerception : public autonomy::Perception {
   void advanceTo(double t_s) override;
   double currentTime() const override;
   std::shared_ptr<const Heightmap> snapshot() override;
+  std::shared_ptr<const Heightmap> snapshotWindow(const autonomy::MapWindow& window) override;
 
   /// Fraction of pixels with a valid depth over all frames so far.
   double validDepthFraction() const;
 
  private:
   void processFrame(int frame_index, double t_s);
+  /// Heightmap of the volume on `cells` (default: the whole window). Caller holds mutex_.
+  std::shared_ptr<const Heightmap> build(const std::optional<GridGeometry>& cells);
 
   const sim::World& world_;
   const SimRobot& robot_;
