@@ -12,6 +12,13 @@ namespace {
 
 bool validDepth(float d, float dmin, float dmax) { return d >= dmin && d <= dmax; }  // false for NaN
 
+/// floor() of a double well inside the int range, inline (baseline x86-64 has no round
+/// instruction, so std::floor is a library call).
+inline int floorToInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<double>(i));
+}
+
 /// Depth at sub-pixel (u, v): bilinear when the four neighbours are valid and agree within
 /// `spread` (so discontinuities are never blended), else the nearest pixel. NaN if invalid.
 float lookupDepth(const ImageView<float>& depth, float u, float v, float dmin, float dmax, float spread) {
@@ -58,6 +65,9 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   pool_ = std::make_unique<WorkerPool>(config_.threads);
   worker_updates_.assign(pool_->threads(), 0);
   worker_carved_.assign(pool_->threads(), 0);
+  worker_valid_.assign(pool_->threads(), 0);
+  worker_marked_.resize(pool_->threads());
+  for (auto& m : worker_marked_) m.reserve(blockCount());
 }
 
 TsdfVolume::~TsdfVolume() = default;
@@ -183,13 +193,12 @@ std::int64_t TsdfVolume::countObserved() const {
 }
 
 // Visits every block the segment a->b passes through (Amanatides-Woo traversal on the block grid).
-void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const double bs = kBlock * voxel_size_;
-  const Eigen::Vector3d pa = a / bs, pb = b / bs;
-  Eigen::Vector3i cell = pa.array().floor().cast<int>();
-  const Eigen::Vector3i end = pb.array().floor().cast<int>();
+// a and b are in block units (world coordinates / block length).
+void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, std::vector<int>& list) {
+  Eigen::Vector3i cell(floorToInt(pa.x()), floorToInt(pa.y()), floorToInt(pa.z()));
+  const Eigen::Vector3i end(floorToInt(pb.x()), floorToInt(pb.y()), floorToInt(pb.z()));
   if (cell == end) {  // the usual case: the band lies inside one block
-    markBlock(cell);
+    markBlock(cell, list);
     return;
   }
   const Eigen::Vector3d d = pb - pa;
@@ -211,7 +220,7 @@ void TsdfVolume::markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d
   }
   const int max_steps = (end - cell).cwiseAbs().sum() + 1;
   for (int i = 0; i < max_steps; ++i) {
-    markBlock(cell);
+    markBlock(cell, list);
     if (cell == end) break;
     int k = 0;
     if (t_max[1] < t_max[k]) k = 1;
@@ -323,19 +332,39 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const int stride = std::clamp(static_cast<int>(0.5 * block_len * std::min(cam.fx, cam.fy) / far_for_stride), 1, 8);
   const Eigen::Vector3d C = T_world_camera.translation();
   const Eigen::Matrix3d R = T_world_camera.linear();
-  for (int v = 0; v < cam.height; v += stride) {
-    const float* drow = frame.depth_m.row(v);
-    for (int u = 0; u < cam.width; u += stride) {
-      const float d = drow[u];
-      if (!validDepth(d, dmin, dmax)) continue;
-      ++stats.valid_pixels;
-      const float sigma = has_sigma ? frame.sigma_m(u, v) : default_sigma;
-      const double band = std::max(trunc, sigma_scale * (std::isfinite(sigma) ? sigma : default_sigma));
-      const Eigen::Vector3d ray = R * cam.ray(u, v);  // z-depth 1
-      const double band_z = band / ray.norm();
-      const double z_lo = std::max<double>(d - band_z, dmin), z_hi = d + band_z;
-      markBlocksAlong(C + z_lo * ray, C + z_hi * ray);
+  const double inv_fx = 1.0 / cam.fx, inv_fy = 1.0 / cam.fy, inv_block_len = 1.0 / block_len;
+  const Eigen::Vector3d C_b = C * inv_block_len;
+  const int strided_rows = (cam.height + stride - 1) / stride;
+  std::atomic<int> next_row{0};
+  auto mark = [&](int worker) {
+    std::vector<int>& list = worker_marked_[worker];
+    list.clear();
+    int valid = 0;
+    for (;;) {
+      const int row = next_row.fetch_add(1, std::memory_order_relaxed);
+      if (row >= strided_rows) break;
+      const int v = row * stride;
+      const float* drow = frame.depth_m.row(v);
+      const Eigen::Vector3d ray_row = R * Eigen::Vector3d(-cam.cx * inv_fx, (v - cam.cy) * inv_fy, 1.0);
+      for (int u = 0; u < cam.width; u += stride) {
+        const float d = drow[u];
+        if (!validDepth(d, dmin, dmax)) continue;
+        ++valid;
+        const float sigma = has_sigma ? frame.sigma_m(u, v) : default_sigma;
+        const double band = std::max(trunc, sigma_scale * (std::isfinite(sigma) ? sigma : default_sigma));
+        const Eigen::Vector3d ray = ray_row + R.col(0) * (u * inv_fx);  // R * camera ray, z-depth 1
+        const double band_z = band / ray.norm();
+        const double z_lo = std::max<double>(d - band_z, dmin), z_hi = d + band_z;
+        const Eigen::Vector3d ray_b = ray * inv_block_len;
+        markBlocksAlong(C_b + z_lo * ray_b, C_b + z_hi * ray_b, list);
+      }
     }
+    worker_valid_[worker] = valid;
+  };
+  pool_->forEachWorker(mark);
+  for (int w = 0; w < pool_->threads(); ++w) {
+    stats.valid_pixels += worker_valid_[w];
+    active_.insert(active_.end(), worker_marked_[w].begin(), worker_marked_[w].end());
   }
   if (carve) markCarvingCandidates(frame, T_world_camera, dmin);
   stats.active_blocks = static_cast<int>(active_.size());

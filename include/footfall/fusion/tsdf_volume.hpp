@@ -6,6 +6,7 @@
 // global lattice has its centre at ((i, j, k) + 0.5) * voxel_size in the tracking frame C:W,
 // whose z axis is up.
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -158,14 +159,16 @@ class TsdfVolume {
  private:
   void clearStorageBlock(int storage_block);
   void updateOccupancySummary();
-  void markBlocksAlong(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+  /// Marks (into `list`) the blocks the segment a -> b (block units) passes through; safe to
+  /// call from several workers at once (the stamps are claimed atomically).
+  void markBlocksAlong(const Eigen::Vector3d& a_blocks, const Eigen::Vector3d& b_blocks, std::vector<int>& list);
   void markCarvingCandidates(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera, float dmin);
-  void markBlock(const Eigen::Vector3i& global_block) {
+  void markBlock(const Eigen::Vector3i& global_block, std::vector<int>& list) {
     if (!containsBlock(global_block.x(), global_block.y(), global_block.z())) return;
     const int s = storageBlockInWindow(global_block.x(), global_block.y(), global_block.z());
-    if (block_stamp_[s] == stamp_) return;
-    block_stamp_[s] = stamp_;
-    active_.push_back(s);
+    std::atomic_ref<std::uint32_t> stamp(block_stamp_[s]);
+    if (stamp.load(std::memory_order_relaxed) == stamp_ || stamp.exchange(stamp_, std::memory_order_relaxed) == stamp_) return;
+    list.push_back(s);
   }
 
   static int floorModPos(int a, int b) {
@@ -194,6 +197,8 @@ class TsdfVolume {
   std::vector<std::uint8_t> super_has_data_;
   Eigen::Vector3i data_lo_, data_hi_;
   std::vector<std::int64_t> worker_updates_, worker_carved_;
+  std::vector<std::vector<int>> worker_marked_;  ///< per worker: blocks it marked (capacity = all)
+  std::vector<int> worker_valid_;
   mutable std::unique_ptr<WorkerPool> pool_;
 };
 
