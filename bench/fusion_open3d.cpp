@@ -118,6 +118,7 @@ int run(int argc, char** argv) {
   j["open3d_height_p95_m"] = peer.height.p95_abs_m;
   j["open3d_height_coverage"] = peer.height.coverage;
   j["peak_memory_mb"] = fusion::peakMemoryMb();  // both pipelines, this process
+  j["load_average_after_open3d"] = fusion::loadAverage();
   if (!json_file.empty()) writeJsonFile(json_file, j);
   std::cout << j.dump(2) << "\n";
   return 0;

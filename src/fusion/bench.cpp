@@ -156,6 +156,13 @@ FusionBenchResult benchFootfallFusion(const FusionBenchScene& scene, const Fusio
   return res;
 }
 
+std::vector<double> loadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::vector<double> load(3);
+  if (!(in >> load[0] >> load[1] >> load[2])) return {};
+  return load;
+}
+
 double peakMemoryMb() {
   std::ifstream in("/proc/self/status");
   std::string key;
@@ -196,6 +203,7 @@ Json fusionBenchJson(const FusionBenchOptions& o, const FusionBenchResult& r) {
   j["footfall_height_coverage"] = r.height.coverage;
   j["footfall_volume_memory_mb"] = r.volume_memory_mb;
   j["peak_memory_mb"] = peakMemoryMb();
+  j["load_average"] = loadAverage();
   return j;
 }
 

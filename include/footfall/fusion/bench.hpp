@@ -65,6 +65,9 @@ FusionBenchResult benchFootfallFusion(const FusionBenchScene& scene, const Fusio
 
 /// Peak resident set size of this process in MB (VmHWM), 0 if unknown.
 double peakMemoryMb();
+/// The machine's load average over 1, 5 and 15 min (/proc/loadavg); empty if unknown. Timings
+/// on a shared machine are comparable only at similar load, so the JSON reports it.
+std::vector<double> loadAverage();
 
 Json fusionBenchJson(const FusionBenchOptions& options, const FusionBenchResult& ours);
 
