@@ -252,6 +252,11 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         result.halt_reason = fmt::format("time limit ({} s) reached", cfg.max_sim_time_s);
         break;
       }
+      if (options.finished && options.finished()) {
+        result.reached_end = true;
+        result.halt_reason = "finish line crossed";
+        break;
+      }
 
       if (queue.empty()) {
         if (end_of_course) {

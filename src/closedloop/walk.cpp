@@ -110,6 +110,13 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   walk_options.autonomy.heading_rad = course.start_yaw_rad;
   walk_options.gait = cfg.robot.gait;
   walk_options.user_goal = options.goal;
+  if (!options.goal) {
+    // The course ends at its goal line (its floor goes on beyond it, as far as the camera sees).
+    walk_options.finished = [&] {
+      return robot.humanoid().foot(Side::Left).position.x() > course.goal_x_m &&
+             robot.humanoid().foot(Side::Right).position.x() > course.goal_x_m;
+    };
+  }
   const Eigen::Vector2d start_mid = robot.stanceEstimate().midpoint().head<2>();
   if (options.on_step) {
     walk_options.on_step = [&](const autonomy::StepOutcome& step, int n) {

@@ -288,6 +288,30 @@ TEST(WalkingLoop, WalksToTheEndWithoutStoppingAndNeverTouchesTheSwingStep) {
   ASSERT_TRUE(r.final_map);
 }
 
+TEST(WalkingLoop, FinishLineEndsTheWalkAtTheNextDoubleSupport) {
+  ExactRobot robot;
+  FakePerception perception;
+  WalkOptions o = fastOptions();
+  // The walkway goes on to x = 3 m; the finish line is at 1.2 m.
+  o.finished = [&] {
+    const Stance s = robot.stanceEstimate();
+    return s.left.position.x() > 1.2 && s.right.position.x() > 1.2;
+  };
+  const WalkResult r = runWalkingLoop(robot, perception, stages(), o);
+  EXPECT_TRUE(r.reached_end);
+  EXPECT_EQ(r.halt_reason, "finish line crossed");
+  EXPECT_EQ(r.stops, 0);
+  ASSERT_GE(r.steps.size(), 3u);
+  // Both feet past the line at the end, and not yet before the last step (the foot that moved
+  // last stood where the step two before, same side, had put it).
+  const Stance end = robot.stanceEstimate();
+  EXPECT_GT(std::min(end.left.position.x(), end.right.position.x()), 1.2);
+  Stance before = end;
+  before.foot(r.steps.back().target.side) = r.steps[r.steps.size() - 3].landed;
+  EXPECT_LE(std::min(before.left.position.x(), before.right.position.x()), 1.2);
+  EXPECT_LT(end.midpoint().x(), 2.0);  // well short of the walkway's end
+}
+
 TEST(WalkingLoop, DeterministicAcrossRuns) {
   ExactRobot a, b;
   FakePerception pa, pb;

@@ -51,6 +51,10 @@ struct WalkOptions {
   std::optional<Eigen::Vector3d> user_goal;  ///< x, y, yaw; default: 1 m beyond the farthest region
   /// Called after every executed step (progress reporting), on the loop's thread.
   std::function<void(const StepOutcome&, int executed_steps)> on_step;
+  /// Optional finish line, asked at every double support: true ends the walk as reached (the
+  /// simulator's course end, judged on the true feet). Without it, a course whose floor goes on
+  /// past its end would be walked until a limit.
+  std::function<bool()> finished;
 };
 
 struct WalkResult {
