@@ -16,11 +16,15 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("min_observations", min_observations, "cells with fewer observations are not steppable");
   v.field("max_height_variance_m2", max_height_variance_m2, "cells with larger height variance are not steppable");
   v.field("max_normal_difference_deg", max_normal_difference_deg, "cells whose local normal is further than this from the segment's plane start another segment");
+  v.field("noisy_normal_difference_cap_deg", noisy_normal_difference_cap_deg, "cells with a height variance widen the normal tolerance by atan(2 sigma / normal radius), up to this");
   v.field("max_plane_distance_m", max_plane_distance_m, "cells further than this (+2 sigma) from the segment's plane start another segment");
+  v.field("exact_plane_distance_m", exact_plane_distance_m, "cells with variance exactly 0 (ground truth) join a segment only within this of its plane");
   v.field("max_height_step_m", max_height_step_m, "neighbouring cells further apart in height belong to different segments");
   v.field("grow_tolerance_m", grow_tolerance_m, "edge cells join a segment when within this (+2 sigma) of its plane");
   v.field("min_segment_area_m2", min_segment_area_m2, "drop planar segments smaller than this");
   v.field("min_region_area_m2", min_region_area_m2, "drop regions smaller than this");
+  v.field("step_up_margin_m", step_up_margin_m, "regions keep the contact patch this far from terrain rising above the segment's plane");
+  v.field("step_up_height_m", step_up_height_m, "a neighbouring cell this far (+2 sigma) above the segment's plane is a step up");
   v.field("max_regions_per_segment", max_regions_per_segment, "most convex regions covering one segment");
   v.field("min_new_coverage", min_new_coverage, "a further region must add this fraction of new foot-centre area");
   v.field("yaw_half_range_rad", yaw_half_range_rad, "half width of each region's yaw interval");
@@ -40,11 +44,16 @@ void TerrainConfig::validate() const {
   if (!(max_height_variance_m2 > 0)) fail(ErrorCategory::Config, "terrain.max_height_variance_m2 must be positive");
   if (!(max_normal_difference_deg > 0 && max_normal_difference_deg < 90))
     fail(ErrorCategory::Config, "terrain.max_normal_difference_deg must be in (0, 90), got {}", max_normal_difference_deg);
+  if (!(noisy_normal_difference_cap_deg > 0 && noisy_normal_difference_cap_deg < 90))
+    fail(ErrorCategory::Config, "terrain.noisy_normal_difference_cap_deg must be in (0, 90), got {}", noisy_normal_difference_cap_deg);
   if (!(max_plane_distance_m > 0)) fail(ErrorCategory::Config, "terrain.max_plane_distance_m must be positive, got {}", max_plane_distance_m);
+  if (!(exact_plane_distance_m > 0)) fail(ErrorCategory::Config, "terrain.exact_plane_distance_m must be positive, got {}", exact_plane_distance_m);
   if (!(max_height_step_m > 0)) fail(ErrorCategory::Config, "terrain.max_height_step_m must be positive");
   if (!(grow_tolerance_m >= 0)) fail(ErrorCategory::Config, "terrain.grow_tolerance_m must be >= 0");
   if (!(min_segment_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_segment_area_m2 must be >= 0");
   if (!(min_region_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_region_area_m2 must be >= 0");
+  if (!(step_up_margin_m >= 0)) fail(ErrorCategory::Config, "terrain.step_up_margin_m must be >= 0, got {}", step_up_margin_m);
+  if (!(step_up_height_m > 0)) fail(ErrorCategory::Config, "terrain.step_up_height_m must be positive, got {}", step_up_height_m);
   if (max_regions_per_segment < 1) fail(ErrorCategory::Config, "terrain.max_regions_per_segment must be >= 1");
   if (!(min_new_coverage >= 0 && min_new_coverage <= 1))
     fail(ErrorCategory::Config, "terrain.min_new_coverage must be in [0, 1]");

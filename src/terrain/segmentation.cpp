@@ -5,10 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <atomic>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <optional>
 #include <thread>
+#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
 
@@ -235,13 +237,65 @@ SurfaceAnalysis analyzeSurface(const Heightmap& map, const TerrainConfig& config
 
 namespace {
 
+/// Clears the cells of `mask` whose square lies closer than margin_m to a known cell outside
+/// the segment that rises more than height_m (+2 sigma) above the segment's plane, so that no
+/// region puts the contact patch (and the larger sole around it) against a step up.
+void clearStepUps(CellMask& mask, const Heightmap& map, const Plane& plane, double margin_m, double height_m) {
+  if (!(margin_m > 0) || mask.rows == 0 || !(plane.normal.z() > 1e-3)) return;
+  const GridGeometry& g = map.geometry;
+  const double res = g.resolution_m;
+  // Offsets (in cells) whose squares are nearer than the margin: gap max(|d| - 1, 0) cells per axis.
+  const int k = static_cast<int>(std::floor(margin_m / res - 1e-9)) + 1;
+  std::vector<Eigen::Vector2i> offsets;
+  for (int dr = -k; dr <= k; ++dr)
+    for (int dc = -k; dc <= k; ++dc) {
+      const double gy = std::max(std::abs(dr) - 1, 0), gx = std::max(std::abs(dc) - 1, 0);
+      if (res * std::sqrt(gx * gx + gy * gy) < margin_m - 1e-9) offsets.emplace_back(dr, dc);
+    }
+  const int W = mask.cols + 2 * k, H = mask.rows + 2 * k;
+  std::vector<unsigned char> visited(static_cast<std::size_t>(W) * H, 0);
+  std::vector<Eigen::Vector2i> obstacles;  // mask coordinates
+  auto higher = [&](int r, int c) {
+    const int gr = mask.row0 + r, gc = mask.col0 + c;
+    if (gr < 0 || gc < 0 || gr >= g.rows || gc >= g.cols) return false;
+    const float z = map.height(gr, gc);
+    if (!std::isfinite(z)) return false;  // unknown is not evidence of a step
+    const Eigen::Vector2d xy = g.cellCenter(gr, gc);
+    const auto zp = plane.heightAt(xy.x(), xy.y());
+    return zp && z - *zp > height_m + 2.0 * cellSigma(map, gr, gc);
+  };
+  for (int r = 0; r < mask.rows; ++r)
+    for (int c = 0; c < mask.cols; ++c) {
+      if (!mask.at(r, c)) continue;
+      bool boundary = false;  // an 8-neighbour outside: every outside cell within k of the segment is within k of such a cell
+      for (int dr = -1; dr <= 1 && !boundary; ++dr)
+        for (int dc = -1; dc <= 1 && !boundary; ++dc) boundary = !mask.at(r + dr, c + dc);
+      if (!boundary) continue;
+      for (const auto& d : offsets) {
+        const int rr = r + d.x(), cc = c + d.y();
+        if (mask.at(rr, cc)) continue;
+        unsigned char& seen = visited[static_cast<std::size_t>(rr + k) * W + (cc + k)];
+        if (seen) continue;
+        seen = 1;
+        if (higher(rr, cc)) obstacles.emplace_back(rr, cc);
+      }
+    }
+  for (const auto& o : obstacles)
+    for (const auto& d : offsets) {
+      const int rr = o.x() + d.x(), cc = o.y() + d.y();
+      if (mask.at(rr, cc)) mask.inside[static_cast<std::size_t>(rr) * mask.cols + cc] = 0;
+    }
+}
+
 /// Regions of one segment (steps 5-6), ids left to the caller.
 std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const TerrainConfig& config,
                                        const ConvexPolygon2& patch, RegionShape shape) {
   std::vector<SafeRegion> regions;
-  const CellMask mask = CellMask::fromCells(map.geometry, seg.cells);
+  CellMask mask = CellMask::fromCells(map.geometry, seg.cells);
   const double h = config.course_heading_rad, w = config.yaw_half_range_rad;
   seg.dominant_direction_rad = dominantDirection(mask, h);
+  // The paper's convex hull baseline stays as the paper had it.
+  if (shape == RegionShape::Inner) clearStepUps(mask, map, seg.fit.plane, config.step_up_margin_m, config.step_up_height_m);
   std::vector<std::array<double, 2>> intervals = {{h - w, h + w}};
   if (std::abs(seg.dominant_direction_rad - h) > config.yaw_merge_rad)
     intervals.push_back({seg.dominant_direction_rad - w, seg.dominant_direction_rad + w});
@@ -384,6 +438,46 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // order[begin[k], begin[k+1]).
   const double cos_normal = std::cos(degToRad(config.max_normal_difference_deg));
   const double cos_seed = std::cos(degToRad(0.5 * config.max_normal_difference_deg));
+  // Noise-aware normal tolerance: a fused cell's local normal is off by up to about
+  // atan(2 sigma / window radius) (height errors of a fused map are correlated over a window, so
+  // a bump of sigma tilts the whole fit), so the tolerance is widened by that much, up to
+  // noisy_normal_difference_cap_deg. Exact cells (ground truth: variance 0 or absent) keep the
+  // strict tolerance. Per cell: the cosine of the full tolerance and of half of it (seeds).
+  std::vector<float> cos_tol, cos_tol_seed;
+  {
+    bool noisy = false;
+    if (map.variance.size() != 0)
+      for (std::size_t i = 0; i < N && !noisy; ++i) noisy = gated[i] && map.variance.data()[i] > 0.0f;
+    if (noisy) {
+      cos_tol.assign(N, static_cast<float>(cos_normal));
+      cos_tol_seed.assign(N, static_cast<float>(cos_seed));
+      const double cap_deg = std::max(config.max_normal_difference_deg, config.noisy_normal_difference_cap_deg);
+      for (std::size_t i = 0; i < N; ++i) {
+        if (!gated[i]) continue;
+        const double sigma = cellSigma(map, static_cast<int>(i / C), static_cast<int>(i % C));
+        if (!(sigma > 0)) continue;
+        const double deg = std::min(cap_deg, config.max_normal_difference_deg + radToDeg(std::atan(2.0 * sigma / config.normal_radius_m)));
+        cos_tol[i] = static_cast<float>(std::cos(degToRad(deg)));
+        cos_tol_seed[i] = static_cast<float>(std::cos(degToRad(0.5 * deg)));
+      }
+    }
+  }
+  auto cosTolerance = [&](std::size_t q) { return cos_tol.empty() ? cos_normal : static_cast<double>(cos_tol[q]); };
+  auto cosSeedTolerance = [&](std::size_t q) { return cos_tol_seed.empty() ? cos_seed : static_cast<double>(cos_tol_seed[q]); };
+  // Plane-distance tolerance of cell q: base + 2 sigma for measured cells; an exact cell (ground
+  // truth, variance exactly 0) lies on its face's plane to rounding, so it takes the much
+  // tighter exact_plane_distance_m: a cell of a neighbouring face a few degrees off then stops
+  // joining within a cell of the crease (a 4 mm band reaches 3-4 cm past a 6 deg crease).
+  const float* variance = map.variance.size() != 0 ? map.variance.data() : nullptr;
+  // A ground-truth raster resampled into another frame by nearest cell (the walking loop's map
+  // in the drifting estimate frame) is off a face that slopes along a grid axis by up to half a
+  // cell times the slope, so the exact tolerance grows by that much (`plane_slope`: tan of the
+  // tilt). Faces sloping diagonally may fragment more; step 3d merges the pieces again.
+  const double half_cell_m = 0.5 * res;
+  auto distanceTolerance = [&](std::size_t q, double base, double plane_slope) {
+    if (variance && variance[q] == 0.0f) return std::min(base, config.exact_plane_distance_m + half_cell_m * plane_slope);
+    return base + 2.0 * cellSigma(map, static_cast<int>(q / C), static_cast<int>(q % C));
+  };
   const double inv_res = 1.0 / res;
   std::vector<int> order(N);
   std::vector<std::size_t> begin;
@@ -396,8 +490,9 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     if (r < seed_offset || c < seed_offset || r + seed_offset >= R || c + seed_offset >= C) return false;
     const std::size_t off[4] = {i - static_cast<std::size_t>(seed_offset) * C, i + static_cast<std::size_t>(seed_offset) * C,
                                 i - static_cast<std::size_t>(seed_offset), i + static_cast<std::size_t>(seed_offset)};
+    const double cos_i = cosSeedTolerance(i);
     for (std::size_t q : off)
-      if (!planar[q] || nx[i] * nx[q] + ny[i] * ny[q] + nz[i] * nz[q] < cos_seed) return false;
+      if (!planar[q] || nx[i] * nx[q] + ny[i] * ny[q] + nz[i] * nz[q] < std::min(cos_i, cosSeedTolerance(q))) return false;
     return true;
   };
   for (int pass = 0; pass < 2; ++pass)
@@ -453,9 +548,9 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
           if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
           const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
           if (!planar[q] || label[q] >= 0) continue;
-          if (pnx * nx[q] + pny * ny[q] + pnz * nz[q] < cos_normal) continue;
+          if (pnx * nx[q] + pny * ny[q] + pnz * nz[q] < cosTolerance(q)) continue;
           const double dz = height[q] - z0 - (a * (cc - c0) + b * (rr - r0) + c_off);
-          if (std::abs(dz) * inv_norm > config.max_plane_distance_m + 2.0 * cellSigma(map, rr, cc)) continue;
+          if (std::abs(dz) * inv_norm > distanceTolerance(q, config.max_plane_distance_m, std::hypot(sx, sy))) continue;
           if (!continuous(slope_x[p], slope_y[p], p, q, dr[d], dc[d])) continue;
           label[q] = id;
           order[tail++] = static_cast<int>(q);
@@ -521,28 +616,97 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       if (!gated[q] || label[q] >= 0) continue;
       const double x = origin.x() + (cc + 0.5) * res, y = origin.y() + (rr + 0.5) * res;
       const double dz = height[q] - (plane.offset - plane.normal.x() * x - plane.normal.y() * y) / plane.normal.z();
-      if (std::abs(dz) > config.grow_tolerance_m + 2.0 * cellSigma(map, rr, cc)) continue;
+      if (std::abs(dz) > distanceTolerance(q, config.grow_tolerance_m, std::hypot(sx, sy))) continue;
       if (!continuous(sx, sy, p, q, dr[d], dc[d])) continue;
       label[q] = id;
       grow.push_back(static_cast<int>(q));
     }
   }
+
+  // 3d. Neighbouring segments on one plane are merged: faces within the normal tolerance that
+  // meet without a step (blocks laid edge to edge with small tilts) support a foot together,
+  // even where the exact-cell tolerances above split them at their seam. Two segments merge
+  // when their planes' normals agree within max_normal_difference_deg and, at every pair of
+  // neighbouring cells between them, the two planes lie within max_plane_distance_m (+2 sigma).
+  // Pairs are merged largest shared boundary first, each against the planes of the groups so
+  // far, so a chain of small tilts cannot join faces further apart than the tolerance.
+  std::vector<int> root(clusters);
+  for (std::size_t k = 0; k < clusters; ++k) root[k] = static_cast<int>(k);
+  {
+    struct Contact {
+      int a = 0, b = 0;
+      std::size_t cells = 0;
+      bool compatible = true;
+    };
+    std::vector<Contact> contacts;
+    auto planeZ = [&](const Plane& pl, double x, double y) { return (pl.offset - pl.normal.x() * x - pl.normal.y() * y) / pl.normal.z(); };
+    std::unordered_map<std::uint64_t, std::size_t> index;  // (a, b) -> contact
+    auto contactOf = [&](int a, int b) -> Contact& {
+      const std::uint64_t key = (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+      const auto [it, inserted] = index.try_emplace(key, contacts.size());
+      if (inserted) contacts.push_back({a, b, 0, true});
+      return contacts[it->second];
+    };
+    for (int r = 0; r < R; ++r)
+      for (int c = 0; c < C; ++c) {
+        const std::size_t p = static_cast<std::size_t>(r) * C + c;
+        if (label[p] < 0) continue;
+        for (int d = 1; d < 4; d += 2) {  // down and right neighbours: each pair once
+          const int rr = r + (d == 1 ? 1 : 0), cc = c + (d == 3 ? 1 : 0);
+          if (rr >= R || cc >= C) continue;
+          const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+          if (label[q] < 0 || label[q] == label[p]) continue;
+          const int a = std::min(label[p], label[q]), b = std::max(label[p], label[q]);
+          Contact& ct = contactOf(a, b);
+          ++ct.cells;
+          if (!ct.compatible) continue;
+          const Plane &pa = core_plane[static_cast<std::size_t>(a)], &pb = core_plane[static_cast<std::size_t>(b)];
+          for (std::size_t cell : {p, q}) {
+            const int cr = static_cast<int>(cell / C), cc2 = static_cast<int>(cell % C);
+            const double x = origin.x() + (cc2 + 0.5) * res, y = origin.y() + (cr + 0.5) * res;
+            if (std::abs(planeZ(pa, x, y) - planeZ(pb, x, y)) > config.max_plane_distance_m + 2.0 * cellSigma(map, cr, cc2))
+              ct.compatible = false;
+          }
+        }
+      }
+    std::stable_sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) { return x.cells > y.cells; });
+    auto find = [&](int k) {
+      while (root[static_cast<std::size_t>(k)] != k) k = root[static_cast<std::size_t>(k)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(k)])];
+      return k;
+    };
+    std::vector<std::vector<int>> members(clusters);
+    for (std::size_t k = 0; k < clusters; ++k) members[k] = {static_cast<int>(k)};
+    for (const Contact& ct : contacts) {
+      if (!ct.compatible) continue;
+      const int ra = find(ct.a), rb = find(ct.b);
+      if (ra == rb) continue;
+      bool ok = true;
+      for (int i : members[static_cast<std::size_t>(ra)])
+        for (int j : members[static_cast<std::size_t>(rb)])
+          ok = ok && core_plane[static_cast<std::size_t>(i)].normal.dot(core_plane[static_cast<std::size_t>(j)].normal) >= cos_normal;
+      if (!ok) continue;
+      const int lo = std::min(ra, rb), hi = std::max(ra, rb);
+      root[static_cast<std::size_t>(hi)] = lo;
+      auto& m_lo = members[static_cast<std::size_t>(lo)];
+      m_lo.insert(m_lo.end(), members[static_cast<std::size_t>(hi)].begin(), members[static_cast<std::size_t>(hi)].end());
+      members[static_cast<std::size_t>(hi)].clear();
+    }
+    for (std::size_t k = 0; k < clusters; ++k) root[k] = find(static_cast<int>(k));
+  }
   lap(out.timings.cluster_ms);
 
   // 4. Segment planes with residual and slope checks, floor removal, size filter. A segment's
   // cells: its core in breadth-first order, then the cells it grew over in growth order.
-  std::vector<std::size_t> grown_count(clusters, 0);
-  for (std::size_t i = core_cells; i < grow.size(); ++i) ++grown_count[static_cast<std::size_t>(label[grow[i]])];
+  // Merged segments (3d) live in the slot of their lowest index.
   std::vector<std::optional<Segment>> candidates(clusters);
   for (std::size_t k = 0; k < clusters; ++k) {
     if (!alive[k]) continue;
-    candidates[k].emplace();
-    auto& cells = candidates[k]->cells;
-    cells.reserve(begin[k + 1] - begin[k] + grown_count[k]);
-    for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) cells.emplace_back(order[i] / C, order[i] % C);
+    auto& slot = candidates[static_cast<std::size_t>(root[k])];
+    if (!slot) slot.emplace();
+    for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) slot->cells.emplace_back(order[i] / C, order[i] % C);
   }
   for (std::size_t i = core_cells; i < grow.size(); ++i)
-    candidates[static_cast<std::size_t>(label[grow[i]])]->cells.emplace_back(grow[i] / C, grow[i] % C);
+    candidates[static_cast<std::size_t>(root[static_cast<std::size_t>(label[grow[i]])])]->cells.emplace_back(grow[i] / C, grow[i] % C);
   const double cos_max_slope = std::cos(degToRad(config.max_slope_deg));
   parallelFor(static_cast<int>(clusters), config.threads, [&](int k) {
     auto& slot = candidates[static_cast<std::size_t>(k)];

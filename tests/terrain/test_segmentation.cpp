@@ -114,20 +114,25 @@ TEST(Segmentation, StepAndTiltSeamsSeparateSegments) {
   ASSERT_EQ(seg.segments.size(), 2u);
   EXPECT_EQ(seg.segments[0].cells.size(), 1600u);
   EXPECT_EQ(seg.segments[1].cells.size(), 1600u);
-  // A flat block meeting a 15 deg tilted one at the same seam height: two planes; growth may
-  // take at most one column of the other block.
+  // A flat block meeting a 15 deg tilted one at the same seam height: two planes. Exact cells
+  // (variance 0): growth may take at most one column of the other block. Measured cells with
+  // sigma 1 mm: the plane band of 4 mm + 2 sigma reaches 2.2 cm into a 15 deg face, so at most
+  // two columns.
   BlockField seam;
   seam.blocks = {block(0.1, 0.5, 0.1, 0.5, 0.2), block(0.5, 0.9, 0.1, 0.5, 0.2 + 0.2 * std::tan(degToRad(15.0)), 15.0, 0.0)};
-  const Heightmap map = seam.rasterize(grid(0, 1.0, 0, 0.6));
-  seg = run(map);
-  ASSERT_EQ(seg.segments.size(), 2u);
-  for (const auto& s : seg.segments) EXPECT_NEAR(static_cast<double>(s.cells.size()), 1600.0, 40.0);
-  for (const auto& s : seg.segments) {
-    const bool tilted = s.fit.plane.normal.z() < 0.99;
-    const Plane truth = seam.blocks[tilted ? 1 : 0].topPlane();
-    EXPECT_LT(radToDeg(std::acos(std::min(1.0, truth.normal.dot(s.fit.plane.normal)))), 1.0);
+  for (float variance : {0.0f, 1e-6f}) {
+    SCOPED_TRACE(variance);
+    const Heightmap map = seam.rasterize(grid(0, 1.0, 0, 0.6), variance, variance == 0.0f ? 1 : 20);
+    seg = run(map);
+    ASSERT_EQ(seg.segments.size(), 2u);
+    for (const auto& s : seg.segments) EXPECT_NEAR(static_cast<double>(s.cells.size()), 1600.0, variance == 0.0f ? 40.0 : 80.0);
+    for (const auto& s : seg.segments) {
+      const bool tilted = s.fit.plane.normal.z() < 0.99;
+      const Plane truth = seam.blocks[tilted ? 1 : 0].topPlane();
+      EXPECT_LT(radToDeg(std::acos(std::min(1.0, truth.normal.dot(s.fit.plane.normal)))), 1.0);
+    }
+    EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 3000).off_segment, 0);
   }
-  EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 3000).off_segment, 0);
 }
 
 TEST(Segmentation, LShapedSegmentInnerRegionsAreSafeAndTheConvexHullIsNot) {

@@ -120,17 +120,18 @@ TEST(CourseSafety, PresetsAndRandomSeeds1To20HaveNoUnsupportedPlacements) {
     // stepping-stones: its platforms lie at floor level, so the floor is kept.
     cases.push_back({name, 1, name != "stepping-stones", name == "uneven-gaps"});
   }
-  // Seeds 6 and 13 are left to the test below.
+  // Seeds 6 and 13 have their own test below.
   for (int seed = 1; seed <= 20; ++seed)
     if (seed != 6 && seed != 13) cases.push_back({"random", seed, true, seed == 2 || seed == 12});
   ASSERT_GE(cases.size(), 24u);
   expectSafe(cases);
 }
 
-// Known open cases: random seeds 6 and 13 still allow 0.0015 and 0.0030 m^2 of placements the
-// ground truth does not support (docs/results/segmentation.md). Run with
-// --gtest_also_run_disabled_tests.
-TEST(CourseSafety, DISABLED_RandomSeeds6And13HaveNoUnsupportedPlacements) {
+// Seeds 6 and 13 allowed 0.0015 and 0.0030 m^2 of unsupported placements while a segment's
+// plane band reached two to three cells into a neighbouring face a few degrees off (a 2.1 deg
+// crease, a 6.4 deg crease with a height offset); exact cells now join only within
+// terrain.exact_plane_distance_m of the plane (docs/results/segmentation.md).
+TEST(CourseSafety, RandomSeeds6And13HaveNoUnsupportedPlacements) {
   expectSafe({{"random", 6, true, false}, {"random", 13, true, false}});
 }
 

@@ -18,14 +18,25 @@ struct TerrainConfig {
   double max_height_variance_m2 = 4e-4;///< (2 cm)^2
 
   // Clustering into connected planar segments.
-  double max_normal_difference_deg = 1.5;  ///< cells whose normal is further from the segment's plane start another segment
+  double max_normal_difference_deg = 1.5;  ///< cells whose normal is further from the segment's plane start another segment (exact cells)
+  /// Fused cells widen the normal tolerance by atan(2 sigma / normal_radius_m) up to this.
+  double noisy_normal_difference_cap_deg = 10.0;
   double max_plane_distance_m = 0.004;     ///< cells further than this (+2 sigma) from the segment's plane start another
+  /// Cells with variance exactly 0 (ground truth) join a segment only this close to its plane
+  /// (+ half a cell times the plane's slope, for rasters resampled by nearest cell).
+  double exact_plane_distance_m = 0.0003;
   double max_height_step_m = 0.015;        ///< neighbouring cells further apart in height split
   double grow_tolerance_m = 0.004;         ///< edge cells join a segment within this of its plane (+2 sigma)
   double min_segment_area_m2 = 0.02;       ///< smaller segments are dropped before region search
 
   // Convex inner regions and foot shrinkage.
   double min_region_area_m2 = 0.02;    ///< smaller regions are dropped
+  /// Regions keep the contact patch this far from neighbouring terrain that rises above the
+  /// segment's plane (a step up, a higher tilted block): the sole is larger than the contact
+  /// patch by about this much on each side, and a foot displaced by the state estimate's drift
+  /// since the map was taken (about 1 cm per step) would otherwise rest on the higher neighbour.
+  double step_up_margin_m = 0.01;
+  double step_up_height_m = 0.01;      ///< a neighbour this far (+2 sigma) above the plane is a step up
   int max_regions_per_segment = 6;     ///< convex pieces covering one non-convex segment
   double min_new_coverage = 0.15;      ///< a further piece must add this fraction of its foot-centre area
   double yaw_half_range_rad = kPi / 8; ///< each region's yaw interval is centre +- this
