@@ -124,7 +124,11 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
 
 bool HeightmapExtractor::columnAt(double x, double y, float& z, float& var, int& obs, Eigen::Vector3f& n) const {
   // Window-relative column coordinates, then relative to the scanned region.
-  const double gx = (x - origin_.x()) / vs_ - 0.5 - cx0_, gy = (y - origin_.y()) / vs_ - 0.5 - cy0_;
+  double gx = (x - origin_.x()) / vs_ - 0.5 - cx0_, gy = (y - origin_.y()) / vs_ - 0.5 - cy0_;
+  // A cell centre on a column centre (the usual case: same lattice) must pick the same 2 x 2
+  // columns whatever the rounding of its coordinates, or a window and the whole map differ.
+  if (std::abs(gx - std::round(gx)) < 1e-6) gx = std::round(gx);
+  if (std::abs(gy - std::round(gy)) < 1e-6) gy = std::round(gy);
   const int ix = static_cast<int>(std::lround(gx)), iy = static_cast<int>(std::lround(gy));
   if (ix < 0 || iy < 0 || ix >= cw_ || iy >= ch_) return false;
   const std::size_t nearest = std::size_t(iy) * cw_ + ix;
