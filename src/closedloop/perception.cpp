@@ -261,8 +261,13 @@ void StereoPerception::processFrame(int k, double tk) {
   const Eigen::Vector3d axis = T_CW_cam.linear().col(2);
   Eigen::Vector3d ahead(axis.x(), axis.y(), 0.0);
   if (ahead.norm() < 1e-6) ahead = Eigen::Vector3d::UnitX();
-  const Eigen::Vector3d target = position + config_.fusion.window_ahead_m * ahead.normalized() +
-                                 Eigen::Vector3d(0, 0, config_.fusion.window_height_offset_m);
+  // Vertically the window is centred on the soles (the head camera is camera_height_m above
+  // them), not at a fixed offset from the camera: its height then spans the ground from half a
+  // window below the stance (steps down, seen from a landing or a block top) to half a window
+  // above it. Centred 0.8 m below the camera, a floor 15 cm below the feet lay on the window's
+  // bottom face and was never mapped.
+  Eigen::Vector3d target = position + config_.fusion.window_ahead_m * ahead.normalized();
+  target.z() = position.z() - config_.sim.robot_model.camera_height_m;
   if (!has_frame_ || (target - volume_.centre()).norm() > config_.fusion.window_recenter_m) volume_.centreOn(target);
   volume_.integrate(frame, T_CW_cam);
   T_HW_CW_ = fusion::humanoidFromTracking(cam.T_estimate_camera, T_CW_cam);

@@ -61,7 +61,7 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("min_weight", min_weight, "minimum voxel weight for raycast, heightmap and mesh");
   v.field("threads", threads, "integration and raycast threads");
   v.field("window_ahead_m", window_ahead_m, "window centre ahead of the camera (horizontal)");
-  v.field("window_height_offset_m", window_height_offset_m, "window centre height relative to the camera");
+  v.field("window_height_offset_m", window_height_offset_m, "window centre height relative to the camera (fuse; the walking loop centres the window on the soles)");
   v.field("window_recenter_m", window_recenter_m, "move the window once its target drifts this far");
   v.field("heightmap_resolution_m", heightmap_resolution_m, "heightmap cell size");
   v.section("tracking", tracking, "camera tracking");

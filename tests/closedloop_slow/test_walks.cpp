@@ -52,6 +52,24 @@ TEST(Walk, GroundTruthPerceptionCompletesSafely) {
   }
 }
 
+// The whole pipeline closed loop: rendered stereo -> SGM -> fusion -> segmentation -> planning,
+// up the block and down again, with no ground truth anywhere in the loop.
+TEST(Walk, StereoPerceptionCompletesTheShortCourseSafely) {
+  SimWalkOptions o;
+  o.perception = "stereo";
+  o.config.autonomy.max_steps = 40;
+  const SimWalkOutcome out = runSimWalk(shortCourse(), o);
+  const auto& m = out.record.metrics;
+  EXPECT_TRUE(m.completed) << out.walk.halt_reason;
+  EXPECT_EQ(m.unsafe_steps, 0);
+  EXPECT_FALSE(out.walk.fell);
+  EXPECT_GT(m.distance_m, 2.5);
+  ASSERT_TRUE(m.map_error_m);
+  EXPECT_LT(std::abs(m.map_error_m->mean_m), 0.01);
+  std::printf("stereo short course: %d steps, %d stops, %.2f m, map error mean %.4f m p95 %.4f m\n", m.steps, m.stops,
+              m.distance_m, m.map_error_m->mean_m, m.map_error_m->p95_m);
+}
+
 TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
   const sim::World world(shortCourse());
   Config config;
