@@ -300,16 +300,7 @@ std::shared_ptr<const Heightmap> StereoPerception::snapshotWindow(const autonomy
   std::lock_guard lock(mutex_);
   if (!has_frame_) return nullptr;
   // The window's cells on the lattice of the whole-window map, so that both agree cell for cell.
-  const Eigen::Vector3d lo = volume_.minCorner(), hi = volume_.maxCorner();
-  const double zc = 0.5 * (lo.z() + hi.z()), res = config_.fusion.heightmap_resolution_m;
-  Eigen::Vector2d flo = Eigen::Vector2d::Constant(INFINITY), fhi = -flo;
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d p = T_HW_CW_ * Eigen::Vector3d(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), zc);
-    flo = flo.cwiseMin(p.head<2>());
-    fhi = fhi.cwiseMax(p.head<2>());
-  }
-  const GridGeometry full = GridGeometry::covering(std::floor(flo.x() / res + 1e-6) * res, std::ceil(fhi.x() / res - 1e-6) * res,
-                                                   std::floor(flo.y() / res + 1e-6) * res, std::ceil(fhi.y() / res - 1e-6) * res, res);
+  const GridGeometry full = fusion::heightmapFootprint(volume_, T_HW_CW_, config_.fusion.heightmap_resolution_m);
   return build(windowCells(full, window));
 }
 

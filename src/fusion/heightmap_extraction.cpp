@@ -157,6 +157,24 @@ bool HeightmapExtractor::columnAt(double x, double y, float& z, float& var, int&
   return true;
 }
 
+GridGeometry heightmapFootprint(const TsdfVolume& volume, const Eigen::Isometry3d& T_HW_CW, double resolution_m) {
+  // The window's xy rectangle mapped into H:W at the window's mid height.
+  const Eigen::Vector3d lo = volume.minCorner(), hi = volume.maxCorner();
+  const double z_mid_cw = 0.5 * (lo.z() + hi.z());
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d p = T_HW_CW * Eigen::Vector3d(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), z_mid_cw);
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
+  }
+  // Snapped to the resolution lattice so that an identity transform maps cells onto columns.
+  const double r = resolution_m;
+  return GridGeometry::covering(std::floor(x0 / r + 1e-6) * r, std::ceil(x1 / r - 1e-6) * r, std::floor(y0 / r + 1e-6) * r,
+                                std::ceil(y1 / r - 1e-6) * r, r);
+}
+
 Heightmap HeightmapExtractor::extract(const TsdfVolume& volume, const Eigen::Isometry3d& T_HW_CW,
                                       const HeightmapExtractionOptions& options) {
   if (!T_HW_CW.matrix().allFinite()) fail(ErrorCategory::Input, "heightmap extraction: T_HW_CW is not finite");
@@ -202,19 +220,7 @@ Heightmap HeightmapExtractor::extract(const TsdfVolume& volume, const Eigen::Iso
     cx1 = static_cast<int>(std::clamp(std::ceil(column(x1, origin_.x())) + kMargin + 1, 0.0, double(nx_)));
     cy1 = static_cast<int>(std::clamp(std::ceil(column(y1, origin_.y())) + kMargin + 1, 0.0, double(ny_)));
   } else {
-    // Footprint of the window's xy rectangle mapped into H:W (at the window's mid height).
-    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-    for (int c = 0; c < 4; ++c) {
-      const Eigen::Vector3d p = T_HW_CW * Eigen::Vector3d(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), z_mid_cw);
-      x0 = std::min(x0, p.x());
-      x1 = std::max(x1, p.x());
-      y0 = std::min(y0, p.y());
-      y1 = std::max(y1, p.y());
-    }
-    // Snap to the resolution lattice so that an identity transform maps cells onto columns.
-    const double r = options.resolution_m;
-    geometry = GridGeometry::covering(std::floor(x0 / r + 1e-6) * r, std::ceil(x1 / r - 1e-6) * r,
-                                      std::floor(y0 / r + 1e-6) * r, std::ceil(y1 / r - 1e-6) * r, r);
+    geometry = heightmapFootprint(volume, T_HW_CW, options.resolution_m);
     geometry.validate();
   }
   scanColumns(volume, options, cx0, cy0, cx1, cy1);

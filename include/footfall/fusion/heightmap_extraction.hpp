@@ -30,6 +30,10 @@ struct HeightmapExtractionOptions {
   static HeightmapExtractionOptions fromConfig(const FusionConfig& config);
 };
 
+/// The grid extract() fills by default: the window's footprint mapped into H:W, on the lattice of
+/// `resolution_m` (so a sub-window taken from it has the same cells as the whole map).
+GridGeometry heightmapFootprint(const TsdfVolume& volume, const Eigen::Isometry3d& T_HW_CW, double resolution_m);
+
 /// Top-surface columns of the window at voxel resolution (frame C:W). Kept as an object so that
 /// its buffers are reused from frame to frame. Only the columns the requested grid can reach
 /// are scanned, so a sub-window of the volume costs in proportion to its area.
