@@ -16,6 +16,7 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("min_observations", min_observations, "cells with fewer observations are not steppable");
   v.field("max_height_variance_m2", max_height_variance_m2, "cells with larger height variance are not steppable");
   v.field("max_normal_difference_deg", max_normal_difference_deg, "cells whose local normal is further than this from the segment's plane start another segment");
+  v.field("merge_normal_difference_deg", merge_normal_difference_deg, "neighbouring segments whose planes agree within this merge into one");
   v.field("noisy_normal_difference_cap_deg", noisy_normal_difference_cap_deg, "cells with a height variance widen the normal tolerance by atan(2 sigma / normal radius), up to this");
   v.field("max_plane_distance_m", max_plane_distance_m, "cells further than this (+2 sigma) from the segment's plane start another segment");
   v.field("exact_plane_distance_m", exact_plane_distance_m, "cells with variance exactly 0 (ground truth) join a segment only within this of its plane");
@@ -29,6 +30,7 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("min_new_coverage", min_new_coverage, "a further region must add this fraction of new foot-centre area");
   v.field("yaw_half_range_rad", yaw_half_range_rad, "half width of each region's yaw interval");
   v.field("course_heading_rad", course_heading_rad, "walking direction; each region also gets an interval around it");
+  v.field("min_yaw_half_range_rad", min_yaw_half_range_rad, "narrowest yaw interval (half width) a region too narrow for the full interval is offered with");
   v.field("yaw_merge_rad", yaw_merge_rad, "dominant direction this close to the heading gives a single interval");
   v.field("threads", threads, "worker threads of the segmentation (results do not depend on it)");
 }
@@ -42,6 +44,8 @@ void TerrainConfig::validate() const {
   if (!(ground_tolerance_m > 0)) fail(ErrorCategory::Config, "terrain.ground_tolerance_m must be positive");
   if (min_observations < 0) fail(ErrorCategory::Config, "terrain.min_observations must be >= 0");
   if (!(max_height_variance_m2 > 0)) fail(ErrorCategory::Config, "terrain.max_height_variance_m2 must be positive");
+  if (!(merge_normal_difference_deg >= 0 && merge_normal_difference_deg < 90))
+    fail(ErrorCategory::Config, "terrain.merge_normal_difference_deg must be in [0, 90), got {}", merge_normal_difference_deg);
   if (!(max_normal_difference_deg > 0 && max_normal_difference_deg < 90))
     fail(ErrorCategory::Config, "terrain.max_normal_difference_deg must be in (0, 90), got {}", max_normal_difference_deg);
   if (!(noisy_normal_difference_cap_deg > 0 && noisy_normal_difference_cap_deg < 90))
@@ -61,6 +65,8 @@ void TerrainConfig::validate() const {
     fail(ErrorCategory::Config, "terrain.yaw_half_range_rad must be in [0, pi/2), got {}", yaw_half_range_rad);
   if (!std::isfinite(course_heading_rad)) fail(ErrorCategory::Config, "terrain.course_heading_rad must be finite");
   if (threads < 1 || threads > 64) fail(ErrorCategory::Config, "terrain.threads must be in [1, 64], got {}", threads);
+  if (!(min_yaw_half_range_rad > 0 && min_yaw_half_range_rad <= yaw_half_range_rad))
+    fail(ErrorCategory::Config, "terrain.min_yaw_half_range_rad must be in (0, yaw_half_range_rad], got {}", min_yaw_half_range_rad);
   if (!(yaw_merge_rad >= 0)) fail(ErrorCategory::Config, "terrain.yaw_merge_rad must be >= 0");
 }
 

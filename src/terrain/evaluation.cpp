@@ -147,24 +147,33 @@ RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& 
         }
     }
     if (!region.polygon.empty()) {
-      const Eigen::Vector2d centroid = region.polygon.centroid();
-      // The face under the centroid; in a crack narrower than the gap tolerance, the face beside
-      // it that agrees with the region (else whatever lies at the bottom of the crack).
-      auto face = supportAt(truth, centroid.x(), centroid.y(), std::optional<Plane>(region.plane), opt, true);
-      if (!face) face = truth(centroid.x(), centroid.y());
-      if (face) {
-        ev.on_ground_truth = true;
-        ev.normal_error_deg = radToDeg(std::acos(std::clamp(std::abs(face->plane.normal.dot(region.plane.normal)), 0.0, 1.0)));
-        std::vector<Eigen::Vector2d> pts = region.polygon.vertices();
-        pts.push_back(centroid);
-        for (const auto& p : pts) {
-          const auto zt = face->plane.heightAt(p.x(), p.y());
-          const auto zr = region.plane.heightAt(p.x(), p.y());
-          if (zt && zr) ev.height_error_m = std::max(ev.height_error_m, std::abs(*zt - *zr));
+      // Plane error where a foot may stand: the region's plane against the true face under its
+      // foot centres (the vertices and centroid of the centre set at the interval's middle yaw;
+      // the controller takes the foot's height and tilt from the plane there). A region may span
+      // coplanar faces, so each point takes its own face (in a crack narrower than the gap
+      // tolerance, the face beside it that agrees with the region).
+      const ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (region.yaw_min_rad + region.yaw_max_rad));
+      const ConvexPolygon2& at = centres.empty() ? region.polygon : centres;
+      std::vector<Eigen::Vector2d> pts = {at.centroid()};
+      for (const auto& v : at.vertices()) pts.push_back(v);
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const Eigen::Vector2d& p = pts[i];
+        auto face = supportAt(truth, p.x(), p.y(), std::optional<Plane>(region.plane), opt, true);
+        if (!face) face = truth(p.x(), p.y());
+        if (!face) {
+          if (i == 0) {  // nothing under the centre: the region is not on the course
+            ev.normal_error_deg = 90.0;
+            ev.height_error_m = std::numeric_limits<double>::infinity();
+            break;
+          }
+          continue;  // a centre over a gap: the unsupported area above counts it
         }
-      } else {
-        ev.normal_error_deg = 90.0;
-        ev.height_error_m = std::numeric_limits<double>::infinity();
+        if (i == 0) ev.on_ground_truth = true;
+        ev.normal_error_deg =
+            std::max(ev.normal_error_deg, radToDeg(std::acos(std::clamp(std::abs(face->plane.normal.dot(region.plane.normal)), 0.0, 1.0))));
+        const auto zt = face->plane.heightAt(p.x(), p.y());
+        const auto zr = region.plane.heightAt(p.x(), p.y());
+        if (zt && zr) ev.height_error_m = std::max(ev.height_error_m, std::abs(*zt - *zr));
       }
     }
     out.foot_centre_area_m2 += ev.foot_centre_area_m2;
@@ -179,9 +188,12 @@ RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& 
   if (box(1) > box(0) && box(3) > box(2)) {
     const double g = opt.coverage_spacing_m;
     const std::vector<double> yaws = yawSamples(opt.heading_rad - opt.yaw_half_range_rad, opt.heading_rad + opt.yaw_half_range_rad, opt.yaw_samples);
-    // What is truly steppable takes no tolerance (as the full patch above): a crack counts.
+    // What is truly steppable takes no tolerance (as the full patch above): a crack counts, and
+    // neighbouring faces make one top only within the coverage tolerances.
     RegionEvalOptions strict = opt;
     strict.gap_tolerance_m = 0.0;
+    strict.height_tolerance_m = opt.coverage_height_tolerance_m;
+    strict.normal_tolerance_deg = opt.coverage_normal_tolerance_deg;
     for (double x = box(0) + 0.5 * g; x < box(1); x += g)
       for (double y = box(2) + 0.5 * g; y < box(3); y += g) {
         bool steppable = true;

@@ -239,8 +239,38 @@ std::vector<Eigen::Vector2d> CellMask::cornerPoints() const {
   return pts;
 }
 
+namespace {
+
+/// Morphological opening of the mask by a (2 k + 1)^2 square (separable erosion, then
+/// dilation): removes tongues and fringes narrower than 2 k + 1 cells, keeps the bulk.
+CellMask opened(const CellMask& mask, int k) {
+  auto pass = [&](const std::vector<unsigned char>& in, bool along_rows, bool erode) {
+    std::vector<unsigned char> out(in.size(), 0);
+    const int n = along_rows ? mask.cols : mask.rows, lines = along_rows ? mask.rows : mask.cols;
+    for (int l = 0; l < lines; ++l)
+      for (int i = 0; i < n; ++i) {
+        bool v = erode;
+        for (int d = -k; d <= k; ++d) {
+          const int j = i + d;
+          const bool x = j >= 0 && j < n && in[along_rows ? static_cast<std::size_t>(l) * mask.cols + j : static_cast<std::size_t>(j) * mask.cols + l];
+          v = erode ? (v && x) : (v || x);
+        }
+        out[along_rows ? static_cast<std::size_t>(l) * mask.cols + i : static_cast<std::size_t>(i) * mask.cols + l] = v ? 1 : 0;
+      }
+    return out;
+  };
+  CellMask out = mask;
+  out.inside = pass(pass(pass(pass(mask.inside, true, true), false, true), true, false), false, false);
+  return out;
+}
+
+}  // namespace
+
 double dominantDirection(const CellMask& mask, double heading_rad) {
-  const ConvexPolygon2 hull = convexHullRegion(mask);
+  // The rectangle around the segment's bulk: a fringe of edge cells along a neighbour's
+  // boundary (a tongue two cells wide down the side of a tilted block) would turn it.
+  const CellMask bulk = opened(mask, 2);
+  const ConvexPolygon2 hull = convexHullRegion(bulk.count() > 0 ? bulk : mask);
   if (hull.empty()) return heading_rad;
   const auto& v = hull.vertices();
   double best_area = std::numeric_limits<double>::infinity(), best_angle = heading_rad;

@@ -98,6 +98,34 @@ void parallelFor(int n, int threads, const Body& body) {
     if (e) std::rethrow_exception(e);
 }
 
+/// Sums of 1, p and p p^T of a point set: the total least-squares plane of a union of sets is
+/// that of the summed moments.
+struct Moments {
+  double n = 0.0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  void add(const Eigen::Vector3d& p) {
+    n += 1.0;
+    sum += p;
+    outer.noalias() += p * p.transpose();
+  }
+  void add(const Moments& o) {
+    n += o.n;
+    sum += o.sum;
+    outer += o.outer;
+  }
+  /// Unit normal (sign arbitrary) of the plane, nullopt for fewer than 3 or collinear points.
+  std::optional<Eigen::Vector3d> normal() const {
+    if (n < 3) return std::nullopt;
+    const Eigen::Vector3d mean = sum / n;
+    const Eigen::Matrix3d scatter = outer / n - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    const Eigen::Vector3d ev = eig.eigenvalues();
+    if (!(ev(1) > 1e-12 * std::max(1.0, ev(2)))) return std::nullopt;
+    return Eigen::Vector3d(eig.eigenvectors().col(0));
+  }
+};
+
 /// Rows per band of the surface analysis: fixed, so the result does not depend on the number
 /// of threads (each band restarts its sliding sums).
 constexpr int kBandRows = 100;
@@ -287,6 +315,14 @@ void clearStepUps(CellMask& mask, const Heightmap& map, const Plane& plane, doub
     }
 }
 
+/// Narrowest half width of the halved yaw intervals tried for a region of half width `full_half`
+/// (full_half / 2^k, the last one not below min_yaw_half_range_rad).
+double narrowestHalfRange(const TerrainConfig& config, double full_half) {
+  double half = full_half;
+  while (0.5 * half >= config.min_yaw_half_range_rad * (1 - 1e-9)) half *= 0.5;
+  return half;
+}
+
 /// Regions of one segment (steps 5-6), ids left to the caller.
 std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const TerrainConfig& config,
                                        const ConvexPolygon2& patch, RegionShape shape) {
@@ -313,8 +349,8 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
     // Pieces only need to hold the foot for the narrowest yaw interval a region may be offered
     // with (below); wider intervals are kept where they fit.
     for (const auto& iv : intervals) {
-      const double mid = 0.5 * (iv[0] + iv[1]), quarter = 0.125 * (iv[1] - iv[0]);
-      opt.foot_half_extents = opt.foot_half_extents.cwiseMax(sweptFootExtents(patch, opt.direction_rad, mid - quarter, mid + quarter));
+      const double mid = 0.5 * (iv[0] + iv[1]), narrowest = narrowestHalfRange(config, 0.5 * (iv[1] - iv[0]));
+      opt.foot_half_extents = opt.foot_half_extents.cwiseMax(sweptFootExtents(patch, opt.direction_rad, mid - narrowest, mid + narrowest));
     }
     polygons = innerConvexRegions(mask, opt);
   }
@@ -350,13 +386,14 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
     for (const auto& full : intervals) {
       // A foot that must fit for every yaw of the full interval may not fit on a narrow block
       // (a 0.2 m wide, 15 deg tilted cinder block with yaw +-pi/8); the region is then offered
-      // for a narrower yaw interval about the same direction (half, then a quarter of it), which
+      // for a narrower yaw interval about the same direction (halved down to min_yaw_half_range_rad), which
       // is just as conservative for the yaws it states.
       std::array<double, 2> iv = full;
       FootHalfspaces fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
       ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (iv[0] + iv[1]));
-      for (int k = 1; k <= 2 && centres.empty(); ++k) {
-        const double mid = 0.5 * (full[0] + full[1]), half = 0.5 * (full[1] - full[0]) / (1 << k);
+      const double mid = 0.5 * (full[0] + full[1]), full_half = 0.5 * (full[1] - full[0]);
+      const double narrowest = narrowestHalfRange(config, full_half);
+      for (double half = 0.5 * full_half; centres.empty() && half >= narrowest * (1 - 1e-9); half *= 0.5) {
         iv = {mid - half, mid + half};
         fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
         centres = footCentreSet(fh, mid);
@@ -626,12 +663,13 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // 3d. Neighbouring segments on one plane are merged: faces within the normal tolerance that
   // meet without a step (blocks laid edge to edge with small tilts) support a foot together,
   // even where the exact-cell tolerances above split them at their seam. Two segments merge
-  // when their planes' normals agree within max_normal_difference_deg and, at every pair of
+  // when their planes' normals agree within merge_normal_difference_deg and, at every pair of
   // neighbouring cells between them, the two planes lie within max_plane_distance_m (+2 sigma).
   // Pairs are merged largest shared boundary first, each against the planes of the groups so
   // far, so a chain of small tilts cannot join faces further apart than the tolerance.
   std::vector<int> root(clusters);
   for (std::size_t k = 0; k < clusters; ++k) root[k] = static_cast<int>(k);
+  const double cos_merge = std::cos(degToRad(config.merge_normal_difference_deg));
   {
     struct Contact {
       int a = 0, b = 0;
@@ -676,6 +714,18 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     };
     std::vector<std::vector<int>> members(clusters);
     for (std::size_t k = 0; k < clusters; ++k) members[k] = {static_cast<int>(k)};
+    // Point moments of every group (core and grown cells, xy relative to the map origin): the
+    // plane a merge would give is checked against every member's plane, since two faces within
+    // the tolerance can still make a merged plane that tilts past it (a 3 mm step at the seam).
+    std::vector<Moments> moments;
+    if (!contacts.empty()) {
+      moments.assign(clusters, Moments{});
+      for (int r = 0; r < R; ++r)
+        for (int c = 0; c < C; ++c) {
+          const int l = label[static_cast<std::size_t>(r) * C + c];
+          if (l >= 0) moments[static_cast<std::size_t>(l)].add(Eigen::Vector3d((c + 0.5) * res, (r + 0.5) * res, height[static_cast<std::size_t>(r) * C + c]));
+        }
+    }
     for (const Contact& ct : contacts) {
       if (!ct.compatible) continue;
       const int ra = find(ct.a), rb = find(ct.b);
@@ -683,9 +733,17 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       bool ok = true;
       for (int i : members[static_cast<std::size_t>(ra)])
         for (int j : members[static_cast<std::size_t>(rb)])
-          ok = ok && core_plane[static_cast<std::size_t>(i)].normal.dot(core_plane[static_cast<std::size_t>(j)].normal) >= cos_normal;
+          ok = ok && core_plane[static_cast<std::size_t>(i)].normal.dot(core_plane[static_cast<std::size_t>(j)].normal) >= cos_merge;
+      if (!ok) continue;
+      Moments merged = moments[static_cast<std::size_t>(ra)];
+      merged.add(moments[static_cast<std::size_t>(rb)]);
+      const auto merged_normal = merged.normal();
+      if (!merged_normal) continue;
+      for (const int ab : {ra, rb})
+        for (int i : members[static_cast<std::size_t>(ab)]) ok = ok && std::abs(merged_normal->dot(core_plane[static_cast<std::size_t>(i)].normal)) >= cos_merge;
       if (!ok) continue;
       const int lo = std::min(ra, rb), hi = std::max(ra, rb);
+      moments[static_cast<std::size_t>(lo)] = merged;
       root[static_cast<std::size_t>(hi)] = lo;
       auto& m_lo = members[static_cast<std::size_t>(lo)];
       m_lo.insert(m_lo.end(), members[static_cast<std::size_t>(hi)].begin(), members[static_cast<std::size_t>(hi)].end());

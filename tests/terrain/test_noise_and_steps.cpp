@@ -105,12 +105,13 @@ TEST(NoiseAware, FusedTopStaysOneSegment) {
   EXPECT_NE(regionAt(seg, 0.4, 0.4, 0.2), nullptr);
 }
 
-TEST(ExactCells, ACreaseOfTwoDegreesSplitsAtTheSeamAndOneDegreeMerges) {
+TEST(ExactCells, ACreaseOfTwoDegreesSplitsAtTheSeamAndUnderOneDegreeMerges) {
   // Ground truth (variance 0): a flat top meeting a top rolled by 2.1 deg at the seam height
   // (random seed 6). The rolled segment may not reach more than one column past the seam (a foot
-  // there would rest on a face 2.1 deg off the region's plane). Tops 1 deg apart form one
-  // segment (merged across the seam), so a foot may straddle them.
-  for (double roll_deg : {2.1, 1.0}) {
+  // there would rest on a face 2.1 deg off the region's plane). Tops 0.9 deg apart (within
+  // merge_normal_difference_deg) form one segment (merged across the seam), so a foot may
+  // straddle them.
+  for (double roll_deg : {2.1, 0.9}) {
     SCOPED_TRACE(roll_deg);
     const double t = std::tan(degToRad(roll_deg));
     BlockField field;
@@ -150,4 +151,48 @@ TEST(NoiseAware, FusedFlatAndTiltedTopsStaySeparate) {
     EXPECT_LT(radToDeg(std::acos(std::min(1.0, truth.normal.dot(s.fit.plane.normal)))), 1.0);
   }
   EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 3000).off_segment, 0);
+}
+
+TEST(ExactCells, AMergedPlaneStaysWithinOneDegreeOfEveryFace) {
+  // Random seed 1: a flat top beside a top rolled by 0.9 deg that starts 3 mm higher at the
+  // seam and falls away from it. The two planes agree within the merge tolerances, but their
+  // joint plane rises across the seam, the other way from the rolled top, 1.1 deg off it: the
+  // tops stay separate (or, merged, within 1 deg of each), judged where the foot stands.
+  const double roll_deg = 0.9, t = std::tan(degToRad(roll_deg));
+  BlockField field;
+  Block rolled = block(0.1, 0.5, 0.3, 0.5, 0.2 + 0.0032 - 0.1 * t, roll_deg);
+  rolled.tilt_direction_rad = -kPi / 2;  // falls towards +y, 3.2 mm above the flat top at y = 0.3
+  field.blocks = {block(0.1, 0.5, 0.1, 0.3, 0.2), rolled};
+  const Heightmap map = field.rasterize(grid(0, 0.6, 0, 0.6), 0.0f, 1);
+  ASSERT_NEAR(*rolled.topPlane().heightAt(0.3, 0.3), 0.2032, 1e-9);
+  const auto seg = segmentTerrain(map, TerrainConfig{}, FootConfig{});
+  ASSERT_FALSE(seg.regions.regions.empty());
+  RegionEvalOptions opt;
+  opt.gap_tolerance_m = 0.01;
+  const auto e = evaluateRegions(seg.regions, field.query(), contactPatch(FootConfig{}), opt);
+  EXPECT_EQ(e.unsupported_area_m2, 0.0);
+  EXPECT_LT(e.max_normal_error_deg, 1.0);
+  EXPECT_LT(e.max_height_error_m, 0.005);
+}
+
+TEST(NarrowTop, IsOfferedForANarrowerYawInterval) {
+  // A 0.125 m wide top (what a fused map keeps of a 15 deg tilted 0.2 m block): the 0.21 x 0.11
+  // contact patch fits across it only within 2.8 deg of its axis (swept width 0.120 m; at
+  // 5.6 deg 0.130 m). The region is offered for yaw +-pi/64 and every placement it allows
+  // stays on the top; with min_yaw_half_range_rad = pi/32 there is none.
+  BlockField field;
+  field.blocks = {block(0.1, 0.6, 0.1, 0.225, 0.2)};
+  const Heightmap map = field.rasterize(GridGeometry::covering(0, 0.7, 0, 0.35, 0.005), 0.0f, 1);
+  const auto seg = segmentTerrain(map, TerrainConfig{}, FootConfig{});
+  ASSERT_EQ(seg.segments.size(), 1u);
+  ASSERT_FALSE(seg.regions.regions.empty());
+  for (const auto& r : seg.regions.regions) EXPECT_NEAR(r.yaw_max_rad - r.yaw_min_rad, kPi / 32, 1e-9);
+  EXPECT_TRUE(seg.regions.regions[0].containsFoot(0.35, 0.1625, 0.0, 1e-9));
+  EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 3000).off_segment, 0);
+  RegionEvalOptions opt;
+  EXPECT_EQ(evaluateRegions(seg.regions, field.query(), contactPatch(FootConfig{}), opt).unsupported_area_m2, 0.0);
+
+  TerrainConfig wider;
+  wider.min_yaw_half_range_rad = kPi / 32;
+  EXPECT_TRUE(segmentTerrain(map, wider, FootConfig{}).regions.regions.empty());
 }

@@ -21,6 +21,9 @@ struct TerrainConfig {
   double max_normal_difference_deg = 1.5;  ///< cells whose normal is further from the segment's plane start another segment (exact cells)
   /// Fused cells widen the normal tolerance by atan(2 sigma / normal_radius_m) up to this.
   double noisy_normal_difference_cap_deg = 10.0;
+  /// Neighbouring segments merge into one only when their planes agree this closely: the merged
+  /// plane then stays within about this of every face it covers (regions: 1 deg of ground truth).
+  double merge_normal_difference_deg = 1.0;
   double max_plane_distance_m = 0.004;     ///< cells further than this (+2 sigma) from the segment's plane start another
   /// Cells with variance exactly 0 (ground truth) join a segment only this close to its plane
   /// (+ half a cell times the plane's slope, for rasters resampled by nearest cell).
@@ -40,6 +43,10 @@ struct TerrainConfig {
   int max_regions_per_segment = 6;     ///< convex pieces covering one non-convex segment
   double min_new_coverage = 0.15;      ///< a further piece must add this fraction of its foot-centre area
   double yaw_half_range_rad = kPi / 8; ///< each region's yaw interval is centre +- this
+  /// A region too narrow for the foot over the full interval is offered for halved intervals
+  /// about the same direction, down to centre +- this (a 15 deg tilted 0.2 m block in a fused
+  /// map keeps about 0.14 m of its width: the foot fits only within a few degrees of its axis).
+  double min_yaw_half_range_rad = kPi / 64;
   double course_heading_rad = 0.0;     ///< walking direction; every region also gets heading +- half range
   double yaw_merge_rad = 0.02;         ///< dominant direction this close to the heading: one interval only
 

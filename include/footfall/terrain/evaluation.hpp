@@ -41,6 +41,11 @@ struct RegionEvalOptions {
   /// whose foot is supported for every sampled yaw of heading +- yaw_half_range.
   Eigen::Vector4d coverage_box = Eigen::Vector4d::Zero();  ///< x_min, x_max, y_min, y_max; zero = skip coverage
   double coverage_spacing_m = 0.01;
+  /// For coverage, a foot is truly steppable on one block top: neighbouring faces count as one
+  /// top only where they agree within the plane accuracy asked of a region (5 mm, 1 deg), not
+  /// within the controller's tolerances above (a foot across a 2 cm step is safe, not a top).
+  double coverage_height_tolerance_m = 0.005;
+  double coverage_normal_tolerance_deg = 1.0;
   bool coverage_includes_floor = false;  ///< the paper removed the floor; so do the default regions
   double heading_rad = 0.0;
   double yaw_half_range_rad = 0.39269908169872414;  ///< pi/8
@@ -50,9 +55,9 @@ struct RegionEval {
   int region_id = 0;
   double foot_centre_area_m2 = 0.0;  ///< sampled area of centres allowed for some yaw
   double unsupported_area_m2 = 0.0;  ///< sampled area of centres with some allowed yaw unsupported
-  double normal_error_deg = 0.0;     ///< vs the face under the region's centroid
-  double height_error_m = 0.0;       ///< max over the polygon's vertices and centroid
-  bool on_ground_truth = false;      ///< a face exists under the centroid
+  double normal_error_deg = 0.0;     ///< max over the foot-centre set's vertices and centroid vs the true face under each
+  double height_error_m = 0.0;       ///< the same points: region plane vs the true face under each
+  bool on_ground_truth = false;      ///< a face exists under the centre set's centroid
 };
 
 struct RegionSetEval {

@@ -37,7 +37,8 @@ struct CellMask {
   std::vector<Eigen::Vector2d> cornerPoints() const;
 };
 
-/// Orientation of the minimum-area rectangle around the segment, folded into
+/// Orientation of the minimum-area rectangle around the segment's bulk (the mask opened by a
+/// 5 x 5 square, so thin tongues do not turn it), folded into
 /// heading +- pi/4 (a rectangle's direction is defined up to quarter turns).
 double dominantDirection(const CellMask& mask, double heading_rad);
 
