@@ -2,7 +2,8 @@
 // random courses seeds 1-20 (issue acceptance): no foot placement a region allows may be left
 // unsupported by the true terrain, up to one grid cell (edges and cracks narrower than a cell,
 // which a 1 cm heightmap cannot show). Same evaluation as `footfall eval regions`, with coarser
-// foot-centre and yaw sampling to keep the run short; coverage is checked on a few courses.
+// foot-centre and yaw sampling to keep the run short. Usefulness on every course: coverage of
+// the truly steppable block tops >= 0.8, region planes within 1 deg / 5 mm where the foot stands.
 
 #include <gtest/gtest.h>
 
@@ -27,7 +28,7 @@ struct CourseCase {
   std::string name;
   int seed = 1;
   bool remove_ground = true;
-  bool coverage = false;
+  bool coverage = true;
 };
 
 struct CourseResult {
@@ -62,7 +63,7 @@ CourseResult evaluateCourse(const CourseCase& cc, const Config& base) {
   opt.yaw_half_range_rad = tc.yaw_half_range_rad;
   if (cc.coverage) {
     opt.coverage_box = course.extent;
-    opt.coverage_spacing_m = 0.04;
+    opt.coverage_spacing_m = 0.02;  // a foot-centre strip on a 0.2 m block is 2 cm wide: coarser sampling is noise
   }
   CourseResult out;
   out.label = cc.name == "random" ? "random seed " + std::to_string(cc.seed) : cc.name;
@@ -106,9 +107,8 @@ void expectSafe(const std::vector<CourseCase>& cases) {
       EXPECT_GE(e.coverage, 0.8) << results[i].label;
     }
     for (const RegionEval& r : e.regions) {
-      // Region planes on the face under them: 2 deg / 2 cm is the controller's tolerance.
-      EXPECT_LE(r.normal_error_deg, 2.0) << results[i].label << " region " << r.region_id;
-      EXPECT_LE(r.height_error_m, 0.02) << results[i].label << " region " << r.region_id;
+      EXPECT_LE(r.normal_error_deg, 1.0) << results[i].label << " region " << r.region_id;
+      EXPECT_LE(r.height_error_m, 0.005) << results[i].label << " region " << r.region_id;
     }
   }
 }
@@ -118,11 +118,11 @@ TEST(CourseSafety, PresetsAndRandomSeeds1To20HaveNoUnsupportedPlacements) {
   for (const auto& name : sim::coursePresetNames(configDirectory() / "courses")) {
     if (name == "random") continue;
     // stepping-stones: its platforms lie at floor level, so the floor is kept.
-    cases.push_back({name, 1, name != "stepping-stones", name == "uneven-gaps"});
+    cases.push_back({name, 1, name != "stepping-stones"});
   }
   // Seeds 6 and 13 have their own test below.
   for (int seed = 1; seed <= 20; ++seed)
-    if (seed != 6 && seed != 13) cases.push_back({"random", seed, true, seed == 2 || seed == 12});
+    if (seed != 6 && seed != 13) cases.push_back({"random", seed, true});
   ASSERT_GE(cases.size(), 24u);
   expectSafe(cases);
 }
@@ -132,7 +132,7 @@ TEST(CourseSafety, PresetsAndRandomSeeds1To20HaveNoUnsupportedPlacements) {
 // crease, a 6.4 deg crease with a height offset); exact cells now join only within
 // terrain.exact_plane_distance_m of the plane (docs/results/segmentation.md).
 TEST(CourseSafety, RandomSeeds6And13HaveNoUnsupportedPlacements) {
-  expectSafe({{"random", 6, true, false}, {"random", 13, true, false}});
+  expectSafe({{"random", 6, true}, {"random", 13, true}});
 }
 
 }  // namespace
