@@ -488,14 +488,21 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     if (noisy) {
       cos_tol.assign(N, static_cast<float>(cos_normal));
       cos_tol_seed.assign(N, static_cast<float>(cos_seed));
-      const double cap_deg = std::max(config.max_normal_difference_deg, config.noisy_normal_difference_cap_deg);
+      // Without trigonometry per cell (it dominated this loop): with u = 2 sigma / radius and
+      // base angle b, cos(b + atan u) = (cos b - u sin b) / sqrt(1 + u^2); the half angle's
+      // cosine is sqrt((1 + cos) / 2); the cap applies from u = tan(cap - b).
+      const double base = degToRad(config.max_normal_difference_deg);
+      const double cap = std::max(base, degToRad(config.noisy_normal_difference_cap_deg));
+      const double cos_b = std::cos(base), sin_b = std::sin(base), u_cap = std::tan(cap - base), cos_cap = std::cos(cap);
+      const double inv_radius = 1.0 / config.normal_radius_m;
       for (std::size_t i = 0; i < N; ++i) {
         if (!gated[i]) continue;
         const double sigma = cellSigma(map, static_cast<int>(i / C), static_cast<int>(i % C));
         if (!(sigma > 0)) continue;
-        const double deg = std::min(cap_deg, config.max_normal_difference_deg + radToDeg(std::atan(2.0 * sigma / config.normal_radius_m)));
-        cos_tol[i] = static_cast<float>(std::cos(degToRad(deg)));
-        cos_tol_seed[i] = static_cast<float>(std::cos(degToRad(0.5 * deg)));
+        const double u = 2.0 * sigma * inv_radius;
+        const double cos_t = u >= u_cap ? cos_cap : (cos_b - u * sin_b) / std::sqrt(1.0 + u * u);
+        cos_tol[i] = static_cast<float>(cos_t);
+        cos_tol_seed[i] = static_cast<float>(std::sqrt(0.5 * (1.0 + cos_t)));
       }
     }
   }
