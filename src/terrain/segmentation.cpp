@@ -234,7 +234,7 @@ SurfaceAnalysis analyzeSurface(const Heightmap& map, const TerrainConfig& config
         if (c - half - 1 >= 0)
           for (int k = 0; k < K; ++k) m[k] -= column[static_cast<std::size_t>(c - half - 1)][k];
         if (!g_row[c]) continue;
-        const double n = std::round(m[0]);
+        const double n = std::floor(m[0] + 0.5);  // a count: m[0] >= 0 (std::round is slow here)
         if (n < 6) continue;
         // Multiplications by reciprocals: divisions dominated this loop.
         const double inv_n = 1.0 / n;
@@ -481,11 +481,17 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // noisy_normal_difference_cap_deg. Exact cells (ground truth: variance 0 or absent) keep the
   // strict tolerance. Per cell: the cosine of the full tolerance and of half of it (seeds).
   std::vector<float> cos_tol, cos_tol_seed;
+  // Twice the height sigma of every gated cell (0 where exact or without a variance layer),
+  // computed once: the tolerances below ask for it at every neighbour test.
+  std::vector<float> two_sigma;
   {
     bool noisy = false;
     if (map.variance.size() != 0)
       for (std::size_t i = 0; i < N && !noisy; ++i) noisy = gated[i] && map.variance.data()[i] > 0.0f;
     if (noisy) {
+      two_sigma.assign(N, 0.0f);
+      for (std::size_t i = 0; i < N; ++i)
+        if (gated[i]) two_sigma[i] = static_cast<float>(2.0 * cellSigma(map, static_cast<int>(i / C), static_cast<int>(i % C)));
       cos_tol.assign(N, static_cast<float>(cos_normal));
       cos_tol_seed.assign(N, static_cast<float>(cos_seed));
       // Without trigonometry per cell (it dominated this loop): with u = 2 sigma / radius and
@@ -496,10 +502,8 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       const double cos_b = std::cos(base), sin_b = std::sin(base), u_cap = std::tan(cap - base), cos_cap = std::cos(cap);
       const double inv_radius = 1.0 / config.normal_radius_m;
       for (std::size_t i = 0; i < N; ++i) {
-        if (!gated[i]) continue;
-        const double sigma = cellSigma(map, static_cast<int>(i / C), static_cast<int>(i % C));
-        if (!(sigma > 0)) continue;
-        const double u = 2.0 * sigma * inv_radius;
+        if (!(two_sigma[i] > 0.0f)) continue;
+        const double u = two_sigma[i] * inv_radius;
         const double cos_t = u >= u_cap ? cos_cap : (cos_b - u * sin_b) / std::sqrt(1.0 + u * u);
         cos_tol[i] = static_cast<float>(cos_t);
         cos_tol_seed[i] = static_cast<float>(std::sqrt(0.5 * (1.0 + cos_t)));
@@ -520,7 +524,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   const double half_cell_m = 0.5 * res;
   auto distanceTolerance = [&](std::size_t q, double base, double plane_slope) {
     if (variance && variance[q] == 0.0f) return std::min(base, config.exact_plane_distance_m + half_cell_m * plane_slope);
-    return base + 2.0 * cellSigma(map, static_cast<int>(q / C), static_cast<int>(q % C));
+    return two_sigma.empty() ? base : base + two_sigma[q];
   };
   const double inv_res = 1.0 / res;
   std::vector<int> order(N);
@@ -587,6 +591,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
         const double sx = a * inv_res, sy = b * inv_res;
         const double inv_norm = 1.0 / std::sqrt(1.0 + sx * sx + sy * sy);
         const double pnx = -sx * inv_norm, pny = -sy * inv_norm, pnz = inv_norm;
+        const double plane_slope = std::sqrt(sx * sx + sy * sy);
         for (int d = 0; d < 4; ++d) {
           const int rr = r + dr[d], cc = c + dc[d];
           if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
@@ -594,7 +599,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
           if (!planar[q] || label[q] >= 0) continue;
           if (pnx * nx[q] + pny * ny[q] + pnz * nz[q] < cosTolerance(q)) continue;
           const double dz = height[q] - z0 - (a * (cc - c0) + b * (rr - r0) + c_off);
-          if (std::abs(dz) * inv_norm > distanceTolerance(q, config.max_plane_distance_m, std::hypot(sx, sy))) continue;
+          if (std::abs(dz) * inv_norm > distanceTolerance(q, config.max_plane_distance_m, plane_slope)) continue;
           if (!continuous(slope_x[p], slope_y[p], p, q, dr[d], dc[d])) continue;
           label[q] = id;
           order[tail++] = static_cast<int>(q);
@@ -653,6 +658,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     const int id = label[p];
     const Plane& plane = core_plane[static_cast<std::size_t>(id)];
     const double sx = -plane.normal.x() / plane.normal.z(), sy = -plane.normal.y() / plane.normal.z();
+    const double plane_slope = std::sqrt(sx * sx + sy * sy);
     for (int d = 0; d < 4; ++d) {
       const int rr = r + dr[d], cc = c + dc[d];
       if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
@@ -660,7 +666,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       if (!gated[q] || label[q] >= 0) continue;
       const double x = origin.x() + (cc + 0.5) * res, y = origin.y() + (rr + 0.5) * res;
       const double dz = height[q] - (plane.offset - plane.normal.x() * x - plane.normal.y() * y) / plane.normal.z();
-      if (std::abs(dz) > distanceTolerance(q, config.grow_tolerance_m, std::hypot(sx, sy))) continue;
+      if (std::abs(dz) > distanceTolerance(q, config.grow_tolerance_m, plane_slope)) continue;
       if (!continuous(sx, sy, p, q, dr[d], dc[d])) continue;
       label[q] = id;
       grow.push_back(static_cast<int>(q));
@@ -709,7 +715,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
           for (std::size_t cell : {p, q}) {
             const int cr = static_cast<int>(cell / C), cc2 = static_cast<int>(cell % C);
             const double x = origin.x() + (cc2 + 0.5) * res, y = origin.y() + (cr + 0.5) * res;
-            if (std::abs(planeZ(pa, x, y) - planeZ(pb, x, y)) > config.max_plane_distance_m + 2.0 * cellSigma(map, cr, cc2))
+            if (std::abs(planeZ(pa, x, y) - planeZ(pb, x, y)) > config.max_plane_distance_m + (two_sigma.empty() ? 0.0 : two_sigma[cell]))
               ct.compatible = false;
           }
         }
