@@ -239,32 +239,30 @@ std::vector<Eigen::Vector2d> CellMask::cornerPoints() const {
   return pts;
 }
 
-namespace {
-
-/// Morphological opening of the mask by a (2 k + 1)^2 square (separable erosion, then
-/// dilation): removes tongues and fringes narrower than 2 k + 1 cells, keeps the bulk.
 CellMask opened(const CellMask& mask, int k) {
+  // One pass along rows or columns with a running count of the inside cells in the window:
+  // erosion keeps a cell whose whole window is inside, dilation one whose window has any.
   auto pass = [&](const std::vector<unsigned char>& in, bool along_rows, bool erode) {
     std::vector<unsigned char> out(in.size(), 0);
     const int n = along_rows ? mask.cols : mask.rows, lines = along_rows ? mask.rows : mask.cols;
-    for (int l = 0; l < lines; ++l)
+    const std::size_t step = along_rows ? 1 : static_cast<std::size_t>(mask.cols);
+    for (int l = 0; l < lines; ++l) {
+      const std::size_t first = along_rows ? static_cast<std::size_t>(l) * mask.cols : static_cast<std::size_t>(l);
+      auto at = [&](int j) { return j >= 0 && j < n ? static_cast<int>(in[first + static_cast<std::size_t>(j) * step]) : 0; };
+      int count = 0;
+      for (int j = -k; j < k; ++j) count += at(j);
       for (int i = 0; i < n; ++i) {
-        bool v = erode;
-        for (int d = -k; d <= k; ++d) {
-          const int j = i + d;
-          const bool x = j >= 0 && j < n && in[along_rows ? static_cast<std::size_t>(l) * mask.cols + j : static_cast<std::size_t>(j) * mask.cols + l];
-          v = erode ? (v && x) : (v || x);
-        }
-        out[along_rows ? static_cast<std::size_t>(l) * mask.cols + i : static_cast<std::size_t>(i) * mask.cols + l] = v ? 1 : 0;
+        count += at(i + k);
+        out[first + static_cast<std::size_t>(i) * step] = (erode ? count == 2 * k + 1 : count > 0) ? 1 : 0;
+        count -= at(i - k);
       }
+    }
     return out;
   };
   CellMask out = mask;
   out.inside = pass(pass(pass(pass(mask.inside, true, true), false, true), true, false), false, false);
   return out;
 }
-
-}  // namespace
 
 double dominantDirection(const CellMask& mask, double heading_rad) {
   // The rectangle around the segment's bulk: a fringe of edge cells along a neighbour's

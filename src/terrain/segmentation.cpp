@@ -651,27 +651,33 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   }
   const std::size_t core_cells = grow.size();
   const Eigen::Vector2d origin = map.geometry.origin;
-  for (std::size_t head = 0; head < grow.size(); ++head) {
-    const int cell = grow[head];
-    const int r = cell / C, c = cell - r * C;
-    const auto p = static_cast<std::size_t>(cell);
-    const int id = label[p];
-    const Plane& plane = core_plane[static_cast<std::size_t>(id)];
-    const double sx = -plane.normal.x() / plane.normal.z(), sy = -plane.normal.y() / plane.normal.z();
-    const double plane_slope = std::sqrt(sx * sx + sy * sy);
-    for (int d = 0; d < 4; ++d) {
-      const int rr = r + dr[d], cc = c + dc[d];
-      if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
-      const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
-      if (!gated[q] || label[q] >= 0) continue;
-      const double x = origin.x() + (cc + 0.5) * res, y = origin.y() + (rr + 0.5) * res;
-      const double dz = height[q] - (plane.offset - plane.normal.x() * x - plane.normal.y() * y) / plane.normal.z();
-      if (std::abs(dz) > distanceTolerance(q, config.grow_tolerance_m, plane_slope)) continue;
-      if (!continuous(sx, sy, p, q, dr[d], dc[d])) continue;
-      label[q] = id;
-      grow.push_back(static_cast<int>(q));
+  // Breadth-first growth from the queued cells (each labelled with the index of its plane in
+  // `planes`) over unlabelled gated cells on the plane, from queue[from] on; grown cells are
+  // appended to the queue.
+  auto growOver = [&](std::vector<int>& queue, std::size_t from, const std::vector<Plane>& planes) {
+    for (std::size_t head = from; head < queue.size(); ++head) {
+      const int cell = queue[head];
+      const int r = cell / C, c = cell - r * C;
+      const auto p = static_cast<std::size_t>(cell);
+      const int id = label[p];
+      const Plane& plane = planes[static_cast<std::size_t>(id)];
+      const double sx = -plane.normal.x() / plane.normal.z(), sy = -plane.normal.y() / plane.normal.z();
+      const double plane_slope = std::sqrt(sx * sx + sy * sy);
+      for (int d = 0; d < 4; ++d) {
+        const int rr = r + dr[d], cc = c + dc[d];
+        if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+        const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+        if (!gated[q] || label[q] >= 0) continue;
+        const double x = origin.x() + (cc + 0.5) * res, y = origin.y() + (rr + 0.5) * res;
+        const double dz = height[q] - (plane.offset - plane.normal.x() * x - plane.normal.y() * y) / plane.normal.z();
+        if (std::abs(dz) > distanceTolerance(q, config.grow_tolerance_m, plane_slope)) continue;
+        if (!continuous(sx, sy, p, q, dr[d], dc[d])) continue;
+        label[q] = id;
+        queue.push_back(static_cast<int>(q));
+      }
     }
-  }
+  };
+  growOver(grow, 0, core_plane);
 
   // 3d. Neighbouring segments on one plane are merged: faces within the normal tolerance that
   // meet without a step (blocks laid edge to edge with small tilts) support a foot together,
@@ -815,6 +821,60 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   for (std::size_t k = 0; k < segments.size(); ++k) {
     segments[k].id = static_cast<int>(k);
     for (const auto& p : segments[k].cells) label[static_cast<std::size_t>(p.x()) * C + p.y()] = static_cast<int>(k);
+  }
+
+  // 4b. Thin tongues of a segment (narrower than the contact patch) hold no foot, but they can hold the
+  // edge of another top: the cells along a fused top's edge have windows that straddle the
+  // edge, so their normals tilt towards a neighbouring tilted face, whose segment then takes
+  // them where its plane passes at their height (the far edge of a flat block beside a 15 deg
+  // block that comes down to it). Tongues are released and grown over again, breadth first from
+  // every segment's plane, so such a strip goes back to the top it lies on.
+  {
+    // Half width of the opening's square: every rectangle that holds the contact patch across
+    // is a union of such squares, so no region loses the cells it needs.
+    const int half = std::max(1, static_cast<int>(std::floor(0.5 * foot.contact_width_m / res + 1e-9)));
+    std::vector<int> regrow;
+    std::vector<char> released(segments.size(), 0);
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      const CellMask mask = CellMask::fromCells(map.geometry, segments[k].cells);
+      const CellMask bulk = opened(mask, half);
+      for (const auto& p : segments[k].cells) {
+        const int mr = p.x() - mask.row0, mc = p.y() - mask.col0;
+        if (!bulk.at(mr, mc)) {
+          label[static_cast<std::size_t>(p.x()) * C + p.y()] = -1;
+          released[k] = 1;
+        }
+      }
+    }
+    if (std::any_of(released.begin(), released.end(), [](char x) { return x != 0; })) {
+      std::vector<Plane> planes(segments.size());
+      for (std::size_t k = 0; k < segments.size(); ++k) planes[k] = segments[k].fit.plane;
+      for (std::size_t k = 0; k < segments.size(); ++k)
+        for (const auto& p : segments[k].cells) {
+          const std::size_t i = static_cast<std::size_t>(p.x()) * C + p.y();
+          if (label[i] != static_cast<int>(k)) continue;
+          bool frontier = false;
+          for (int d = 0; d < 4 && !frontier; ++d) {
+            const int rr = p.x() + dr[d], cc = p.y() + dc[d];
+            if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+            const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+            frontier = gated[q] && label[q] < 0;
+          }
+          if (frontier) regrow.push_back(static_cast<int>(i));
+        }
+      const std::size_t seeds = regrow.size();
+      growOver(regrow, 0, planes);
+      // Rebuild the cell lists: kept cells in their order, then the regrown ones.
+      for (std::size_t k = 0; k < segments.size(); ++k) {
+        auto& cells = segments[k].cells;
+        cells.erase(std::remove_if(cells.begin(), cells.end(),
+                                   [&](const Eigen::Vector2i& p) { return label[static_cast<std::size_t>(p.x()) * C + p.y()] != static_cast<int>(k); }),
+                    cells.end());
+      }
+      for (std::size_t i = seeds; i < regrow.size(); ++i)
+        segments[static_cast<std::size_t>(label[regrow[i]])].cells.emplace_back(regrow[i] / C, regrow[i] % C);
+      for (auto& seg : segments) seg.area_m2 = static_cast<double>(seg.cells.size()) * cell_area;
+    }
   }
   lap(out.timings.segments_ms);
 

@@ -37,6 +37,11 @@ struct CellMask {
   std::vector<Eigen::Vector2d> cornerPoints() const;
 };
 
+/// Morphological opening of the mask by a (2 k + 1)^2 square (separable erosion, then
+/// dilation): removes tongues and fringes narrower than 2 k + 1 cells, keeps every union of
+/// such squares (a rectangle's corners included).
+CellMask opened(const CellMask& mask, int k);
+
 /// Orientation of the minimum-area rectangle around the segment's bulk (the mask opened by a
 /// 5 x 5 square, so thin tongues do not turn it), folded into
 /// heading +- pi/4 (a rectangle's direction is defined up to quarter turns).
