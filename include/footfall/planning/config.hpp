@@ -21,7 +21,10 @@ struct PlanningCostConfig {
 
 /// Reachability geometry and approximations (docs/planner.md, "Reachability", "Rotation").
 struct PlanningModelConfig {
-  int polygon_sides = 8;               ///< sides of the polygon inscribed in each reachability circle
+  /// Sides of the polygon inscribed in each reachability circle: it gives up r (1 - cos(pi / n))
+  /// of reach (8: 3.9 cm of the 0.51 m circle, which left the robot stuck 2 cm short of a
+  /// 0.35 m stride between cinder-block rows; 16: 1 cm).
+  int polygon_sides = 16;
   double yaw_padding_rad = 0.6;        ///< rotation domain: start/goal yaw span widened by this
   double region_tolerance_m = 1e-6;    ///< validation slack for region and reachability rows
 
