@@ -16,6 +16,8 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("max_steps", max_steps, "executed step limit of a walk");
   v.field("max_consecutive_failed_plans", max_consecutive_failed_plans, "failed replans while standing before giving up");
   v.field("max_wait_for_map_s", max_wait_for_map_s, "standing time without any region before giving up");
+  v.field("max_steps_without_progress", max_steps_without_progress, "executed steps without min_progress_m of progress before giving up (0: never)");
+  v.field("min_progress_m", min_progress_m, "progress along the heading (or towards a user goal) that counts");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
   v.field("start_ground_prior_radius_m", start_ground_prior_radius_m, "unobserved ground this close to the start feet is their plane");
   v.field("segment_behind_m", segment_behind_m, "segmentation window starts this far behind the stance");
@@ -41,6 +43,8 @@ void AutonomyConfig::validate() const {
   if (!(plan_reach_m > 0)) fail(ErrorCategory::Config, "autonomy.plan_reach_m must be positive, got {}", plan_reach_m);
   if (!(plan_yaw_window_rad >= 0)) fail(ErrorCategory::Config, "autonomy.plan_yaw_window_rad must be >= 0, got {}", plan_yaw_window_rad);
   if (max_consecutive_failed_plans < 1) fail(ErrorCategory::Config, "autonomy.max_consecutive_failed_plans must be >= 1");
+  if (max_steps_without_progress < 0) fail(ErrorCategory::Config, "autonomy.max_steps_without_progress must be >= 0");
+  if (!(min_progress_m > 0)) fail(ErrorCategory::Config, "autonomy.min_progress_m must be positive, got {}", min_progress_m);
 }
 
 }  // namespace footfall::autonomy

@@ -230,6 +230,16 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
   // The course line: along the heading through where the walk started (in the map frame).
   const Eigen::Vector2d course_line_origin = robot.stanceEstimate().midpoint().head<2>();
 
+  // Progress of the stance: along the heading, or towards a user goal.
+  const Eigen::Vector2d heading_dir(std::cos(cfg.heading_rad), std::sin(cfg.heading_rad));
+  auto progressOf = [&](const Stance& stance) {
+    const Eigen::Vector2d mid = stance.midpoint().head<2>();
+    if (options.user_goal) return -(mid - options.user_goal->head<2>()).norm();
+    return heading_dir.dot(mid);
+  };
+  double best_progress = progressOf(robot.stanceEstimate());
+  int steps_without_progress = 0;
+
   auto accept = [&](ReplanEvent& ev) {
     if (ev.end_of_course) end_of_course = true;
     ev.accepted = !ev.late && ev.validation.valid && !ev.end_of_course;
@@ -358,6 +368,15 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       if (outcome.fell) {
         result.fell = true;
         result.halt_reason = "fell: " + outcome.note;
+        break;
+      }
+      const double progress = progressOf(robot.stanceEstimate());
+      if (progress > best_progress + cfg.min_progress_m) {
+        best_progress = progress;
+        steps_without_progress = 0;
+      } else if (++steps_without_progress >= cfg.max_steps_without_progress && cfg.max_steps_without_progress > 0) {
+        result.halt_reason = fmt::format("stuck: {} steps without {:.2f} m of progress (stepping in place at a dead end)",
+                                         steps_without_progress, cfg.min_progress_m);
         break;
       }
     }

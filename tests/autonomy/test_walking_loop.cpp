@@ -445,3 +445,33 @@ TEST(WalkingLoop, TerrainSeenAheadWithoutRegionsIsNotTheEndOfTheCourse) {
   for (const auto& ev : r.replans) waited = waited || ev.waiting_for_terrain;
   EXPECT_TRUE(waited);
 }
+
+TEST(WalkingLoop, SteppingInPlaceAtADeadEndHaltsAsStuck) {
+  // A planner whose best plan is a step in place (a dead end: nothing reachable ahead) must not
+  // keep the robot marking time until the step limit.
+  ExactRobot robot;
+  FakePerception perception;
+  LoopStages s = stages();
+  s.plan = [](const PlanRequest& req) {
+    PlanOutcome out;
+    const Footstep& f = req.stance.foot(req.first_swing);
+    out.plan.steps.push_back(foot(req.first_swing, f.position.x(), f.position.y()));
+    out.ok = true;
+    out.status = "optimal";
+    return out;
+  };
+  WalkOptions o = fastOptions();
+  o.autonomy.max_steps = 100;
+  o.autonomy.max_steps_without_progress = 6;
+  const WalkResult r = runWalkingLoop(robot, perception, s, o);
+  EXPECT_FALSE(r.reached_end);
+  EXPECT_EQ(r.steps.size(), 6u);
+  EXPECT_NE(r.halt_reason.find("without"), std::string::npos) << r.halt_reason;
+  EXPECT_NE(r.halt_reason.find("stuck"), std::string::npos) << r.halt_reason;
+
+  // Walking on (0.25 m per step) never trips it.
+  ExactRobot walker;
+  FakePerception perception2;
+  const WalkResult w = runWalkingLoop(walker, perception2, stages(), o);
+  EXPECT_TRUE(w.reached_end) << w.halt_reason;
+}

@@ -19,6 +19,11 @@ struct AutonomyConfig {
   int max_steps = 200;                       ///< give up after this many executed steps
   int max_consecutive_failed_plans = 3;      ///< halt (stuck) after this many failed replans while standing
   double max_wait_for_map_s = 5.0;           ///< halt if standing this long without any region in view
+  /// Halt (stuck) when the stance midpoint has not advanced min_progress_m (along the heading, or
+  /// towards a user goal) in this many executed steps: at a dead end the planner's best plan is
+  /// a step in place, which would otherwise repeat until max_steps. 0 disables.
+  int max_steps_without_progress = 10;
+  double min_progress_m = 0.10;
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
   /// The robot's own legs hide the ground around its feet from the head camera. At the start
   /// nothing has been seen there yet, so the perception pipelines take the unobserved cells within
