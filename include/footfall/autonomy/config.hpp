@@ -21,8 +21,9 @@ struct AutonomyConfig {
   double max_wait_for_map_s = 5.0;           ///< halt if standing this long without any region in view
   /// Halt (stuck) when the stance midpoint has not advanced min_progress_m (along the heading, or
   /// towards a user goal) in this many executed steps: at a dead end the planner's best plan is
-  /// a step in place, which would otherwise repeat until max_steps. 0 disables.
-  int max_steps_without_progress = 10;
+  /// a step in place, which would otherwise repeat until max_steps. Long enough (35 s at the
+  /// Atlas gait) for a LIDAR map to fill in while the robot marks time. 0 disables.
+  int max_steps_without_progress = 25;
   double min_progress_m = 0.10;
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
   /// The robot's own legs hide the ground around its feet from the head camera. At the start
