@@ -9,7 +9,7 @@ materials:
   block_dark: {texture: concrete, contrast: 0.55, color: [0.46, 0.46, 0.46], scale_m: 0.025}
 block_size_m: [0.40, 0.20, 0.15]
 start: {xy: [0.0, 0.0], yaw_deg: 0.0}
-goal_x_m: 6.24
+goal_x_m: 6.66
 boxes:
   - {center: [0.8, -0.5, 0.075], material: block_dark}
   - {center: [0.8, -0.3, 0.075], material: block_dark}
@@ -119,3 +119,11 @@ boxes:
   - {center: [5.42, 0.3, 0.2483], roll_deg: 15, material: block_dark}
   - {center: [5.42, 0.5, 0.075], material: block_dark}
   - {center: [5.42, 0.5, 0.2483], roll_deg: -15, material: block_dark}
+  # A single-height flat row to step down on: the last tilted row is two blocks high (0.32 m),
+  # more than the robot's 0.25 m step-down limit above the floor.
+  - {center: [5.84, -0.5, 0.075], material: block}
+  - {center: [5.84, -0.3, 0.075], material: block_dark}
+  - {center: [5.84, -0.1, 0.075], material: block}
+  - {center: [5.84, 0.1, 0.075], material: block}
+  - {center: [5.84, 0.3, 0.075], material: block_dark}
+  - {center: [5.84, 0.5, 0.075], material: block}
