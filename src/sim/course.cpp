@@ -422,7 +422,9 @@ Course generateRandomCourse(const RandomCourseParams& params) {
   for (int r = 0; r < params.rows; ++r) {
     const int delta = u01(rng) < 0.35 + 0.3 * d ? (u01(rng) < 0.5 ? 1 : -1) : 0;
     layers = std::clamp(layers + delta, 0, 2 + static_cast<int>(std::round(d)));
-    if (r == params.rows - 1) layers = std::min(layers, 1);
+    // The last rows come down one layer per row to a top block on the floor (0.15 m): a robot
+    // steps down at most 0.25 m, and a course must end where it can step off.
+    layers = std::min(layers, params.rows - 1 - r);
     const double gap = u01(rng) * (0.02 + 0.10 * d);
     x += gap;
     for (int k = 0; k < 6; ++k) {
