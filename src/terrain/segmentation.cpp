@@ -632,21 +632,24 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // gated cells that lie on its plane: the edge cells whose local windows straddle a step.
   std::vector<int> grow;
   grow.reserve(tail + tail / 4);
+  // A labelled cell with an unclaimed gated 4-neighbour: the only cells a growth can start from.
+  auto frontier = [&](int r, int c) {
+    for (int d = 0; d < 4; ++d) {
+      const int rr = r + dr[d], cc = c + dc[d];
+      if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
+      const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
+      if (gated[q] && label[q] < 0) return true;
+    }
+    return false;
+  };
   // Only core cells with an unclaimed gated neighbour can grow: interior cells are left out of
   // the queue, which keeps the order of every push (and so the result) unchanged.
   for (std::size_t k = 0; k < clusters; ++k) {
     if (!alive[k]) continue;
     for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) {
       const int cell = order[i];
-      const int r = cell / C, c = cell - r * C;
-      bool frontier = false;
-      for (int d = 0; d < 4 && !frontier; ++d) {
-        const int rr = r + dr[d], cc = c + dc[d];
-        if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
-        const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
-        frontier = gated[q] && label[q] < 0;
-      }
-      if (frontier) grow.push_back(cell);
+      const int r = cell / C;
+      if (frontier(r, cell - r * C)) grow.push_back(cell);
     }
   }
   const std::size_t core_cells = grow.size();
@@ -817,11 +820,15 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   std::vector<Segment> segments;
   for (auto& slot : candidates)
     if (slot) segments.push_back(std::move(*slot));
-  std::fill(label, label + N, -1);
-  for (std::size_t k = 0; k < segments.size(); ++k) {
-    segments[k].id = static_cast<int>(k);
-    for (const auto& p : segments[k].cells) label[static_cast<std::size_t>(p.x()) * C + p.y()] = static_cast<int>(k);
-  }
+  // Segment ids and the label layer from the segment list.
+  auto relabel = [&] {
+    std::fill(label, label + N, -1);
+    for (std::size_t k = 0; k < segments.size(); ++k) {
+      segments[k].id = static_cast<int>(k);
+      for (const auto& p : segments[k].cells) label[static_cast<std::size_t>(p.x()) * C + p.y()] = static_cast<int>(k);
+    }
+  };
+  relabel();
 
   // 4b. Thin tongues of a segment (narrower than the contact patch) hold no foot, but they can hold the
   // edge of another top: the cells along a fused top's edge have windows that straddle the
@@ -852,15 +859,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       for (std::size_t k = 0; k < segments.size(); ++k)
         for (const auto& p : segments[k].cells) {
           const std::size_t i = static_cast<std::size_t>(p.x()) * C + p.y();
-          if (label[i] != static_cast<int>(k)) continue;
-          bool frontier = false;
-          for (int d = 0; d < 4 && !frontier; ++d) {
-            const int rr = p.x() + dr[d], cc = p.y() + dc[d];
-            if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
-            const std::size_t q = static_cast<std::size_t>(rr) * C + cc;
-            frontier = gated[q] && label[q] < 0;
-          }
-          if (frontier) regrow.push_back(static_cast<int>(i));
+          if (label[i] == static_cast<int>(k) && frontier(p.x(), p.y())) regrow.push_back(static_cast<int>(i));
         }
       const std::size_t seeds = regrow.size();
       growOver(regrow, 0, planes);
@@ -874,6 +873,14 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       for (std::size_t i = seeds; i < regrow.size(); ++i)
         segments[static_cast<std::size_t>(label[regrow[i]])].cells.emplace_back(regrow[i] / C, regrow[i] % C);
       for (auto& seg : segments) seg.area_m2 = static_cast<double>(seg.cells.size()) * cell_area;
+      // A segment that was mostly tongue may now be below the size limit: dropped, the rest
+      // renumbered (its plane is kept: the released cells were the ones off the bulk).
+      const auto small = std::remove_if(segments.begin(), segments.end(),
+                                        [&](const Segment& seg) { return seg.area_m2 < config.min_segment_area_m2; });
+      if (small != segments.end()) {
+        segments.erase(small, segments.end());
+        relabel();
+      }
     }
   }
   lap(out.timings.segments_ms);

@@ -196,3 +196,19 @@ TEST(NarrowTop, IsOfferedForANarrowerYawInterval) {
   wider.min_yaw_half_range_rad = kPi / 32;
   EXPECT_TRUE(segmentTerrain(map, wider, FootConfig{}).regions.regions.empty());
 }
+
+TEST(Tongues, ASegmentNarrowerThanTheFootIsDroppedNotLeftEmpty) {
+  // A 0.08 x 0.40 m top (0.032 m^2, above min_segment_area_m2) is all tongue for the 0.11 m wide
+  // contact patch: released, nothing regrows it, so no segment is left for it (not an empty
+  // one), and the label layer names only segments that exist.
+  BlockField field;
+  field.blocks = {block(0.1, 0.5, 0.1, 0.18, 0.2), block(0.1, 0.5, 0.3, 0.6, 0.35)};
+  const Heightmap map = field.rasterize(grid(0, 0.6, 0, 0.7), 0.0f, 1);
+  const auto seg = segmentTerrain(map, TerrainConfig{}, FootConfig{});
+  ASSERT_EQ(seg.segments.size(), 1u);
+  EXPECT_NEAR(*seg.segments[0].fit.plane.heightAt(0.3, 0.45), 0.35, 1e-6);
+  EXPECT_EQ(seg.segments[0].cells.size(), 1200u);
+  for (int r = 0; r < map.geometry.rows; ++r)
+    for (int c = 0; c < map.geometry.cols; ++c) EXPECT_LT(seg.labels(r, c), 1);
+  EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 1000).off_segment, 0);
+}
