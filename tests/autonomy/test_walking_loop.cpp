@@ -408,6 +408,12 @@ TEST(WalkingLoop, InvalidOptionsAreConfigErrors) {
   WalkOptions o = fastOptions();
   o.autonomy.plan_steps = 0;
   EXPECT_THROW(runWalkingLoop(robot, perception, stages(), o), Error);
+  WalkOptions progress = fastOptions();
+  progress.autonomy.min_progress_m = 0.0;
+  EXPECT_THROW(runWalkingLoop(robot, perception, stages(), progress), Error);
+  progress = fastOptions();
+  progress.autonomy.max_steps_without_progress = -1;
+  EXPECT_THROW(runWalkingLoop(robot, perception, stages(), progress), Error);
   LoopStages incomplete;
   EXPECT_THROW(runWalkingLoop(robot, perception, incomplete, fastOptions()), Error);
 }

@@ -212,3 +212,30 @@ TEST(Tongues, ASegmentNarrowerThanTheFootIsDroppedNotLeftEmpty) {
     for (int c = 0; c < map.geometry.cols; ++c) EXPECT_LT(seg.labels(r, c), 1);
   EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 1000).off_segment, 0);
 }
+
+TEST(Coverage, CountsFootCentresOnOneTopNotAcrossAStep) {
+  // Two 0.4 x 0.4 m tops side by side, the second 15 mm higher: two segments (a step), one region
+  // each. A foot across the seam rests on two tops 15 mm apart, within the controller's 2 cm but
+  // not one top: coverage counts only centres on one top, so these regions cover (nearly) all
+  // of it; with the controller's tolerance for coverage the straddling centres count as
+  // steppable and no region covers them.
+  BlockField field;
+  field.blocks = {block(0.1, 0.5, 0.1, 0.5, 0.2), block(0.5, 0.9, 0.1, 0.5, 0.215)};
+  const Heightmap map = field.rasterize(grid(0, 1.0, 0, 0.6), 0.0f, 1);
+  const auto seg = segmentTerrain(map, TerrainConfig{}, FootConfig{});
+  ASSERT_EQ(seg.segments.size(), 2u);
+  RegionEvalOptions opt;
+  opt.coverage_box = Eigen::Vector4d(0.0, 1.0, 0.0, 0.6);
+  opt.coverage_spacing_m = 0.01;
+  opt.yaw_samples = 5;
+  const auto tops = evaluateRegions(seg.regions, field.query(), contactPatch(FootConfig{}), opt);
+  EXPECT_EQ(tops.unsupported_area_m2, 0.0);
+  EXPECT_GT(tops.coverage, 0.95) << "(the lower top keeps the 1 cm step-up margin)";
+  EXPECT_LT(tops.max_normal_error_deg, 1e-3);
+  EXPECT_LT(tops.max_height_error_m, 1e-4);
+  RegionEvalOptions lenient = opt;
+  lenient.coverage_height_tolerance_m = 0.02;
+  const auto across = evaluateRegions(seg.regions, field.query(), contactPatch(FootConfig{}), lenient);
+  EXPECT_GT(across.steppable_area_m2, tops.steppable_area_m2 + 0.01);
+  EXPECT_LT(across.coverage, tops.coverage - 0.1) << across.coverage;
+}

@@ -223,6 +223,25 @@ TEST(Segmentation, BadInputGivesEmptyRegionsOrAClearError) {
   TerrainConfig config;
   config.max_slope_deg = 95;
   EXPECT_THROW(config.validate(), Error);
+  // The keys of the narrow-yaw fallback and of the merging: out of range is a config error
+  // naming the key.
+  auto expectConfigError = [](const TerrainConfig& c, const std::string& key) {
+    try {
+      c.validate();
+      ADD_FAILURE() << key << " out of range must be rejected";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.category(), ErrorCategory::Config);
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  TerrainConfig narrow;
+  narrow.min_yaw_half_range_rad = 0.0;
+  expectConfigError(narrow, "min_yaw_half_range_rad");
+  narrow.min_yaw_half_range_rad = 1.0;  // wider than yaw_half_range_rad
+  expectConfigError(narrow, "min_yaw_half_range_rad");
+  TerrainConfig merge;
+  merge.merge_normal_difference_deg = -1.0;
+  expectConfigError(merge, "merge_normal_difference_deg");
 }
 
 TEST(Segmentation, RotatedBlockGetsItsOwnYawInterval) {
