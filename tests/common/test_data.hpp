@@ -4,7 +4,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include <unistd.h>
 
@@ -19,11 +22,38 @@ inline std::filesystem::path dataRoot() {
 
 inline std::filesystem::path sourceRoot() { return FOOTFALL_TEST_SOURCE_DIR; }
 
-/// A fresh, empty temporary folder for one test.
+/// Folders handed out by tempDir(), removed when the test process exits (set
+/// FOOTFALL_KEEP_TEST_DIRS=1 to keep them for a look after a failure).
+class TempDirRegistry {
+ public:
+  static TempDirRegistry& instance() {
+    static TempDirRegistry registry;
+    return registry;
+  }
+  void add(const std::filesystem::path& dir) {
+    std::lock_guard lock(mutex_);
+    dirs_.push_back(dir);
+  }
+  ~TempDirRegistry() {
+    if (const char* keep = std::getenv("FOOTFALL_KEEP_TEST_DIRS"); keep && *keep && std::string(keep) != "0") return;
+    for (const auto& dir : dirs_) {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  }
+
+ private:
+  TempDirRegistry() = default;
+  std::mutex mutex_;
+  std::vector<std::filesystem::path> dirs_;
+};
+
+/// A fresh, empty temporary folder for one test, removed when the test process exits.
 inline std::filesystem::path tempDir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("footfall-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  TempDirRegistry::instance().add(dir);
   return dir;
 }
 
