@@ -327,10 +327,11 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
       depth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
       depth.sigma_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
     }
-    if (cfg.fusion.stereo_edge_mask_px > 0) {
+    if (cfg.fusion.stereo_edge_mask_px > 0 || cfg.fusion.stereo_edge_mask_background_px > 0) {
       CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
       fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
-                             cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, K.fx * rig.baseline_m);
+                             cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, K.fx * rig.baseline_m,
+                             cfg.fusion.stereo_edge_mask_background_px);
     }
     valid_px += cv::countNonZero(depth.depth_m == depth.depth_m);
     total_px += std::int64_t(depth.width()) * depth.height();

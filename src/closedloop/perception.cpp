@@ -234,11 +234,11 @@ void StereoPerception::processFrame(int k, double tk) {
     }
     // Depth edges, as `footfall fuse` masks them: SGM fattens the foreground across every
     // occlusion edge (a block's rim, a leg's silhouette), which fuses a ghost surface behind it.
-    if (config_.fusion.stereo_edge_mask_px > 0) {
+    if (config_.fusion.stereo_edge_mask_px > 0 || config_.fusion.stereo_edge_mask_background_px > 0) {
       CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
       fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
                              config_.fusion.stereo_edge_mask_px, config_.fusion.stereo_edge_jump_px,
-                             rig.left.fx * rig.baseline_m);
+                             rig.left.fx * rig.baseline_m, config_.fusion.stereo_edge_mask_background_px);
       depth.valid.setTo(0, depth.depth_m != depth.depth_m);
     }
   }

@@ -54,6 +54,7 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("weight_reference_sigma_m", weight_reference_sigma_m, "depth sigma that adds weight 1 (w = (s_ref/s)^2)");
   v.field("carve_free_space", carve_free_space, "erase voxels in front of the observed surface");
   v.field("stereo_edge_mask_px", stereo_edge_mask_px, "stereo depth: drop pixels this close to a depth edge (0 = off)");
+  v.field("stereo_edge_mask_background_px", stereo_edge_mask_background_px, "stereo depth: the far side of a depth edge is dropped only this close to it");
   v.field("stereo_edge_jump_px", stereo_edge_jump_px, "stereo depth: a neighbour this far away in disparity is an edge");
   v.field("min_depth_m", min_depth_m, "depths below this are ignored");
   v.field("max_depth_m", max_depth_m, "depths beyond this are ignored");
@@ -64,6 +65,8 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("window_height_offset_m", window_height_offset_m, "window centre height relative to the camera (fuse; the walking loop centres the window on the soles)");
   v.field("window_recenter_m", window_recenter_m, "move the window once its target drifts this far");
   v.field("heightmap_resolution_m", heightmap_resolution_m, "heightmap cell size");
+  v.field("heightmap_max_crossing_step_voxels", heightmap_max_crossing_step_voxels,
+          "a zero crossing with a larger SDF step (in voxels) is an occlusion shadow, not a surface (0 = off)");
   v.section("tracking", tracking, "camera tracking");
 }
 
@@ -80,6 +83,8 @@ void FusionConfig::validate() const {
   if (!(max_weight > 0 && max_weight <= 255)) fail(ErrorCategory::Config, "fusion.max_weight must be in (0, 255], got {}", max_weight);
   if (!(weight_reference_sigma_m > 0)) fail(ErrorCategory::Config, "fusion.weight_reference_sigma_m must be positive");
   if (stereo_edge_mask_px < 0 || stereo_edge_mask_px > 32) fail(ErrorCategory::Config, "fusion.stereo_edge_mask_px must be in [0, 32], got {}", stereo_edge_mask_px);
+  if (stereo_edge_mask_background_px < 0 || stereo_edge_mask_background_px > 32)
+    fail(ErrorCategory::Config, "fusion.stereo_edge_mask_background_px must be in [0, 32], got {}", stereo_edge_mask_background_px);
   if (!(stereo_edge_jump_px > 0)) fail(ErrorCategory::Config, "fusion.stereo_edge_jump_px must be positive");
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m)) fail(ErrorCategory::Config, "fusion.min_depth_m / max_depth_m must satisfy 0 <= min < max");
   if (min_observations < 0 || min_observations > 65535) fail(ErrorCategory::Config, "fusion.min_observations must be in [0, 65535]");
@@ -88,6 +93,8 @@ void FusionConfig::validate() const {
   if (!(window_ahead_m >= 0) || !std::isfinite(window_height_offset_m) || !(window_recenter_m >= 0))
     fail(ErrorCategory::Config, "fusion window placement fields must be finite (ahead and recenter >= 0)");
   if (!(heightmap_resolution_m > 0)) fail(ErrorCategory::Config, "fusion.heightmap_resolution_m must be positive");
+  if (!(heightmap_max_crossing_step_voxels >= 0) || !std::isfinite(heightmap_max_crossing_step_voxels))
+    fail(ErrorCategory::Config, "fusion.heightmap_max_crossing_step_voxels must be >= 0 (0 = off), got {}", heightmap_max_crossing_step_voxels);
   tracking.validate();
 }
 

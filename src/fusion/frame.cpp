@@ -1,5 +1,6 @@
 #include "footfall/fusion/frame.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cmath>
 #include <limits>
@@ -45,42 +46,63 @@ int FusionFrame::validDepthCount(double min_depth_m, double max_depth_m) const {
 }
 
 int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::ptrdiff_t stride, int radius_px, double jump_px,
-                   double focal_baseline_px_m) {
-  if (radius_px <= 0 || width <= 0 || height <= 0) return 0;
+                   double focal_baseline_px_m, int background_radius_px) {
+  if (background_radius_px < 0) background_radius_px = radius_px;
+  if ((radius_px <= 0 && background_radius_px <= 0) || width <= 0 || height <= 0) return 0;
   if (!(focal_baseline_px_m > 0)) fail(ErrorCategory::Input, "maskDepthEdges: focal length x baseline must be positive");
   if (stride < width) fail(ErrorCategory::Input, "maskDepthEdges: stride {} below width {}", stride, width);
   auto at = [&](int u, int v) { return depth_m[v * stride + u]; };
-  std::vector<std::uint8_t> edge(std::size_t(width) * height, 0);
+  // Per pixel: kNear (nearer side of a jump: its disk drops only pixels on its own side or
+  // nearer, so the far side is not lost with it), kHole (next to an invalid pixel: the whole
+  // disk), kFar (far side: a disk of background_radius_px).
+  enum : std::uint8_t { kNone = 0, kFar = 1, kNear = 2, kHole = 4 };
+  std::vector<std::uint8_t> edge(std::size_t(width) * height, kNone);
   const float jump_inv_z = static_cast<float>(jump_px / focal_baseline_px_m);  // |1/z1 - 1/z2| threshold
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u) {
       const float z = at(u, v);
       if (!(z > 0) || !std::isfinite(z)) continue;
-      bool e = false;
+      std::uint8_t mark = kNone;
       const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-      for (int k = 0; k < 4 && !e; ++k) {
+      for (int k = 0; k < 4; ++k) {
         const int uu = u + du[k], vv = v + dv[k];
         if (uu < 0 || vv < 0 || uu >= width || vv >= height) continue;
         const float zn = at(uu, vv);
-        e = !(zn > 0) || !std::isfinite(zn) || std::abs(1.0f / zn - 1.0f / z) > jump_inv_z;
+        if (!(zn > 0) || !std::isfinite(zn)) {
+          mark |= kHole;
+        } else {
+          const float jump = 1.0f / z - 1.0f / zn;  // > 0: this pixel is the nearer one
+          if (jump > jump_inv_z) mark |= kNear;
+          else if (jump < -jump_inv_z) mark |= kFar;
+        }
       }
-      edge[std::size_t(v) * width + u] = e;
+      edge[std::size_t(v) * width + u] = mark;
     }
   // Disk dilation of the edge pixels; the dropped set is marked first so that dropping does not
   // create new edges.
   std::vector<std::uint8_t> drop(edge.size(), 0);
-  const int r2 = radius_px * radius_px;
+  auto dilate = [&](int u, int v, int r, float min_inv_z) {
+    if (r <= 0) return;
+    const int r2 = r * r;
+    for (int dv = -r; dv <= r; ++dv) {
+      const int vv = v + dv;
+      if (vv < 0 || vv >= height) continue;
+      for (int du = -r; du <= r; ++du) {
+        const int uu = u + du;
+        if (uu < 0 || uu >= width || du * du + dv * dv > r2) continue;
+        const float zz = at(uu, vv);
+        if (min_inv_z > 0 && !(1.0f / zz >= min_inv_z)) continue;  // across the step (or invalid)
+        drop[std::size_t(vv) * width + uu] = 1;
+      }
+    }
+  };
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u) {
-      if (!edge[std::size_t(v) * width + u]) continue;
-      for (int dv = -radius_px; dv <= radius_px; ++dv) {
-        const int vv = v + dv;
-        if (vv < 0 || vv >= height) continue;
-        for (int du = -radius_px; du <= radius_px; ++du) {
-          const int uu = u + du;
-          if (uu >= 0 && uu < width && du * du + dv * dv <= r2) drop[std::size_t(vv) * width + uu] = 1;
-        }
-      }
+      const std::uint8_t mark = edge[std::size_t(v) * width + u];
+      if (mark == kNone) continue;
+      if (mark & kHole) dilate(u, v, radius_px, 0.0f);
+      else if (mark & kNear) dilate(u, v, radius_px, 1.0f / at(u, v) - jump_inv_z);
+      if (mark & kFar) dilate(u, v, background_radius_px, 0.0f);
     }
   int dropped = 0;
   const float nan = std::numeric_limits<float>::quiet_NaN();

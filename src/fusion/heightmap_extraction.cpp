@@ -18,6 +18,7 @@ HeightmapExtractionOptions HeightmapExtractionOptions::fromConfig(const FusionCo
   o.min_weight = config.min_weight;
   o.min_observations = config.min_observations;
   o.weight_reference_sigma_m = config.weight_reference_sigma_m;
+  o.max_crossing_step_m = config.heightmap_max_crossing_step_voxels * config.voxel_size_m;
   return o;
 }
 
@@ -37,6 +38,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
   if (n == 0) return;
   const float min_q = static_cast<float>(options.min_weight) * Voxel::kWeightScale;
   const int min_obs = options.min_observations;
+  const float max_step = static_cast<float>(options.max_crossing_step_m);
   const float vs = static_cast<float>(vs_);
   const float sref2 = static_cast<float>(options.weight_reference_sigma_m * options.weight_reference_sigma_m);
   constexpr int kB = TsdfVolume::kBlock;
@@ -86,6 +88,13 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
                   continue;
                 }
                 if (above && above->sdf_m > 0 && v->sdf_m <= 0) {
+                  // An occlusion shadow's edge: free space seen over a rim (clipped at the band)
+                  // above voxels only ever seen behind that rim. A surface, even at a grazing
+                  // angle (projective SDF), changes by a few voxel sizes per voxel.
+                  if (max_step > 0 && above->sdf_m - v->sdf_m > max_step) {
+                    above = v;
+                    continue;
+                  }
                   const int gz = o.z() + bz * kB + lz;
                   const float frac = above->sdf_m / (above->sdf_m - v->sdf_m);  // from the upper voxel down
                   const float z_upper = (gz + 1.5f) * vs;

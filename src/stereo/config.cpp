@@ -31,6 +31,7 @@ void StereoConfig::visitFields(ConfigVisitor& v) {
   v.field("subpixel_refinement", subpixel_refinement, "refine disparities photometrically (removes pixel locking)");
   v.field("subpixel_window_px", subpixel_window_px, "window of the sub-pixel refinement (odd)");
   v.field("subpixel_iterations", subpixel_iterations, "Gauss-Newton steps of the sub-pixel refinement");
+  v.field("subpixel_edge_jump_px", subpixel_edge_jump_px, "no refinement within half a window of a larger disparity jump (0 = off)");
   v.field("disparity_sigma_px", disparity_sigma_px, "disparity noise for the depth error model");
   v.field("min_depth_m", min_depth_m, "nearest depth kept");
   v.field("max_depth_m", max_depth_m, "farthest depth kept");
@@ -57,6 +58,8 @@ void StereoConfig::validate() const {
   if (!(speckle_max_diff_px > 0)) fail(ErrorCategory::Config, "stereo.speckle_max_diff_px must be positive");
   if (subpixel_window_px < 3 || subpixel_window_px % 2 == 0 || subpixel_window_px > 31)
     fail(ErrorCategory::Config, "stereo.subpixel_window_px must be odd and in [3, 31], got {}", subpixel_window_px);
+  if (!(subpixel_edge_jump_px >= 0) || !std::isfinite(subpixel_edge_jump_px))
+    fail(ErrorCategory::Config, "stereo.subpixel_edge_jump_px must be >= 0 (0 = off), got {}", subpixel_edge_jump_px);
   if (subpixel_iterations < 1 || subpixel_iterations > 20)
     fail(ErrorCategory::Config, "stereo.subpixel_iterations must be in [1, 20], got {}", subpixel_iterations);
   if (!(disparity_sigma_px > 0)) fail(ErrorCategory::Config, "stereo.disparity_sigma_px must be positive");

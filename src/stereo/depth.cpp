@@ -158,6 +158,7 @@ SubpixelOptions subpixelOptions(const StereoConfig& config) {
   SubpixelOptions o;
   o.window_px = config.subpixel_window_px;
   o.iterations = config.subpixel_iterations;
+  o.edge_jump_px = config.subpixel_edge_jump_px;
   return o;
 }
 

@@ -17,6 +17,7 @@ SubpixelStats refineDisparity(const cv::Mat& left, const cv::Mat& right, cv::Mat
     fail(ErrorCategory::Config, "sub-pixel iterations must be in [1, 20], got {}", options.iterations);
   if (!(options.max_shift_px > 0)) fail(ErrorCategory::Config, "sub-pixel max_shift_px must be positive");
   if (!(options.min_gradient >= 0)) fail(ErrorCategory::Config, "sub-pixel min_gradient must be >= 0");
+  if (!(options.edge_jump_px >= 0)) fail(ErrorCategory::Config, "sub-pixel edge_jump_px must be >= 0");
   if (left.type() != CV_8UC1 || right.type() != CV_8UC1 || disparity.type() != CV_32FC1)
     fail(ErrorCategory::Input, "sub-pixel refinement needs 8-bit grey images and a float disparity");
   if (left.size() != right.size() || left.size() != disparity.size())
@@ -42,6 +43,30 @@ SubpixelStats refineDisparity(const cv::Mat& left, const cv::Mat& right, cv::Mat
     const float* d = disparity.ptr<float>(y);
     auto* v = valid.ptr<std::uint8_t>(y);
     for (int x = 0; x < cols; ++x) v[x] = std::isfinite(d[x]) && x - d[x] >= 1.0f && x - d[x] <= cols - 2.0f ? 255 : 0;
+  }
+  // Depth edges of the matcher's disparity: every pixel whose window (half = window_px / 2) reaches
+  // one keeps the matcher's value. The updates below are window sums of the neighbours'
+  // residuals, so across an edge the foreground's residuals would drag the background's
+  // disparities towards it over half a window, a ramp where the step was.
+  cv::Mat frozen(rows, cols, CV_8UC1, cv::Scalar(0));
+  if (options.edge_jump_px > 0) {
+    const float jump = static_cast<float>(options.edge_jump_px);
+    cv::Mat edge(rows, cols, CV_8UC1, cv::Scalar(0));
+    for (int y = 0; y < rows; ++y) {
+      const float* d = original.ptr<float>(y);
+      const float* up = y > 0 ? original.ptr<float>(y - 1) : nullptr;
+      const float* down = y + 1 < rows ? original.ptr<float>(y + 1) : nullptr;
+      auto* ed = edge.ptr<std::uint8_t>(y);
+      for (int x = 0; x < cols; ++x) {
+        if (!std::isfinite(d[x])) continue;
+        auto differs = [&](float n) { return !std::isfinite(n) || std::abs(n - d[x]) > jump; };
+        ed[x] = (x > 0 && differs(d[x - 1])) || (x + 1 < cols && differs(d[x + 1])) || (up && differs(up[x])) ||
+                        (down && differs(down[x]))
+                    ? 255
+                    : 0;
+      }
+    }
+    cv::dilate(edge, frozen, cv::Mat::ones(options.window_px, options.window_px, CV_8UC1));
   }
   cv::Mat map_x(rows, cols, CV_32F), map_y(rows, cols, CV_32F);
   for (int y = 0; y < rows; ++y) map_y.row(y).setTo(static_cast<float>(y));
@@ -79,8 +104,9 @@ SubpixelStats refineDisparity(const cv::Mat& left, const cv::Mat& right, cv::Mat
       const float* pge = ge.ptr<float>(y);
       const float* pgg = gg.ptr<float>(y);
       auto* done = refined.ptr<std::uint8_t>(y);
+      const auto* fz = frozen.ptr<std::uint8_t>(y);
       for (int x = 0; x < cols; ++x) {
-        if (!v[x] || !(pgg[x] > min_gg)) continue;
+        if (!v[x] || fz[x] || !(pgg[x] > min_gg)) continue;
         const float step = std::clamp(-pge[x] / pgg[x], -0.5f, 0.5f);
         const float next = std::clamp(d[x] + step, d0[x] - max_shift, d0[x] + max_shift);
         if (x - next < 1.0f || x - next > cols - 2.0f) continue;

@@ -399,6 +399,52 @@ TEST(Heightmap, EquationOneMovesTheMapIntoTheHumanoidFrame) {
 
 // The walking loop asks for a sub-window of the volume every replan: the extraction must scan
 // only the columns that sub-window reaches and give exactly the cells of the full extraction.
+// Behind a tall box's far rim lies a strip of floor the cameras never see. With stereo-like
+// uncertainty (sigma 5 cm: a 15 cm band) the voxels there are updated only from behind the rim,
+// and the free space seen over the rim sits right above them: the first + to - crossing of a
+// column is then the shadow's edge, a ghost slope falling away from the rim. The crossing-step
+// gate leaves those cells unknown instead.
+TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
+  SyntheticScene scene;
+  scene.ground_z = 0.0;
+  scene.boxes.push_back({{0.2, -0.3, 0.0}, {0.5, 0.3, 0.12}});
+  FusionConfig cfg = smallConfig();
+  cfg.min_weight = 0.05;
+  TsdfVolume vol(cfg);
+  vol.centreOn({0.4, 0, 0.25});
+  const PinholeCamera cam = testCamera();
+  for (int i = 0; i < 10; ++i) {
+    const Eigen::Isometry3d T = lookingDown({-0.9 + 0.01 * i, 0.02 * std::sin(i), 1.2}, 0.0, 50.0 * M_PI / 180);
+    vol.integrate(makeFrame(cam, renderDepth(scene, cam, T), 0.05), T);
+  }
+  auto ghostCells = [&](double max_step_voxels) {
+    cfg.heightmap_max_crossing_step_voxels = max_step_voxels;
+    const Heightmap map = extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg));
+    int ghosts = 0, floor_known = 0;
+    for (double x = 0.53; x < 0.75; x += 0.01)
+      for (double y = -0.25; y < 0.25; y += 0.01) {
+        const auto h = map.heightAt(x, y);
+        if (!h) continue;
+        ghosts += *h > 0.02;
+        floor_known += std::abs(*h) < 0.01;
+      }
+    // The box top itself stays (cells more than 2 cm inside its edges).
+    int top_known = 0;
+    for (double x = 0.23; x < 0.47; x += 0.01)
+      for (double y = -0.27; y < 0.27; y += 0.01) {
+        const auto h = map.heightAt(x, y);
+        top_known += h && std::abs(*h - 0.12) < 0.005;
+      }
+    EXPECT_GT(top_known, 0.95 * 24 * 54) << max_step_voxels;
+    return std::pair{ghosts, floor_known};
+  };
+  const auto [ghosts_ungated, floor_ungated] = ghostCells(0.0);
+  ASSERT_GT(ghosts_ungated, 100) << "the scene must produce a shadow ghost without the gate";
+  const auto [ghosts, floor_known] = ghostCells(3.0);
+  EXPECT_EQ(ghosts, 0);
+  EXPECT_GE(floor_known, floor_ungated);  // the floor beyond the shadow is still found
+}
+
 TEST(Heightmap, SubWindowEqualsTheFullExtraction) {
   SyntheticScene scene;
   scene.boxes.push_back({{0.1, -0.3, 0.0}, {0.5, 0.1, 0.153}});

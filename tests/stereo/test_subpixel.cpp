@@ -1,4 +1,5 @@
 #include <cmath>
+#include <utility>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -86,6 +87,44 @@ TEST(Subpixel, RemovesThePixelLockingOfSgm) {
   EXPECT_LT(after.rms, 0.55 * before.rms) << "before " << before.rms << " px";
   EXPECT_LT(after.rms, 0.08);
   EXPECT_LT(after.locking, 0.55 * before.locking) << "before " << before.locking << " px";
+}
+
+TEST(Subpixel, KeepsTheMatchersValueNextToADisparityStep) {
+  // A step of 3 px put into the matcher's answer at column 128: within half a window (4 px) of it
+  // the window sums would mix both sides, so those pixels keep the matcher's value; away from it
+  // the refinement works as before. With the guard off the pixels next to the step move.
+  const SlantedPair pair = slantedPair();
+  StereoConfig config;
+  config.num_disparities_px = 16;
+  cv::Mat input = makeMatcher(config)->compute(pair.left, pair.right);
+  input.colRange(128, input.cols) += 3.0f;
+  auto movedNearAndFar = [&](double edge_jump_px) {
+    cv::Mat d = input.clone();
+    SubpixelOptions options;
+    options.edge_jump_px = edge_jump_px;
+    refineDisparity(pair.left, pair.right, d, options);
+    int near_moved = 0, near_n = 0, far_moved = 0, far_n = 0;
+    for (int y = 12; y < d.rows - 12; ++y)
+      for (int x = 60; x < 200; ++x) {
+        const float a = input.at<float>(y, x), b = d.at<float>(y, x);
+        if (!std::isfinite(a)) continue;
+        const bool moved = b != a;
+        if (x >= 124 && x < 132) {
+          near_moved += moved;
+          ++near_n;
+        } else if (x < 110 || x >= 146) {
+          far_moved += moved;
+          ++far_n;
+        }
+      }
+    return std::pair{static_cast<double>(near_moved) / near_n, static_cast<double>(far_moved) / far_n};
+  };
+  const auto [near_guarded, far_guarded] = movedNearAndFar(1.0);
+  EXPECT_EQ(near_guarded, 0.0);
+  EXPECT_GT(far_guarded, 0.8);
+  const auto [near_free, far_free] = movedNearAndFar(0.0);
+  EXPECT_GT(near_free, 0.5);
+  EXPECT_NEAR(far_free, far_guarded, 0.05);
 }
 
 TEST(Subpixel, LeavesTexturelessAndInvalidPixelsAlone) {

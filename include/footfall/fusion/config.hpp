@@ -47,6 +47,11 @@ struct FusionConfig {
   /// (a neighbour invalid or more than stereo_edge_jump_px of disparity away) are dropped before
   /// integration; block matching smears the foreground across such edges. 0 = off.
   int stereo_edge_mask_px = 3;
+  /// The far (lower-disparity) side of a depth edge is dropped within this many pixels. The
+  /// near side is where block matching puts background pixels at the foreground's disparity; the
+  /// far side still gets intermediate disparities from the photometric sub-pixel refinement (its
+  /// window straddles the edge), which a floor behind a block's rim shows as a ramp.
+  int stereo_edge_mask_background_px = 3;
   double stereo_edge_jump_px = 1.0;
   double min_depth_m = 0.3;
   double max_depth_m = 6.0;
@@ -59,6 +64,10 @@ struct FusionConfig {
   double window_height_offset_m = -0.8;
   double window_recenter_m = 0.25;
   double heightmap_resolution_m = 0.01;
+  /// Heightmap: a + to - crossing whose two voxels differ by more than this many voxel sizes is
+  /// not a surface but the edge of an occlusion shadow (free space seen over a block's rim above
+  /// voxels that were only ever behind that rim); the column search goes on below it. 0 = off.
+  double heightmap_max_crossing_step_voxels = 3.0;
   FusionTrackingConfig tracking;
 
   void visitFields(ConfigVisitor& v);

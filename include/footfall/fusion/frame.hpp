@@ -44,14 +44,17 @@ struct FusionFrame {
   int validDepthCount(double min_depth_m, double max_depth_m) const;
 };
 
-/// Drops (sets NaN in depth and, when given, sigma) every pixel within `radius_px` of a depth
-/// edge: a valid pixel with a 4-neighbour that is invalid or whose disparity fB/z differs by
-/// more than `jump_px` (fB = focal_baseline_px_m; in disparity a floor changes by a small,
-/// resolution-independent amount per pixel, a step edge by much more). Stereo matching fattens
-/// the foreground across occlusion edges; without this the fattened band lands as a ghost
-/// surface behind every step edge. Returns the number of pixels dropped. Buffers are row-major
-/// with `stride` elements per row.
+/// Drops (sets NaN in depth and, when given, sigma) the pixels near a depth edge: a valid pixel
+/// with a 4-neighbour that is invalid or whose disparity fB/z differs by more than `jump_px`
+/// (fB = focal_baseline_px_m; in disparity a floor changes by a small, resolution-independent
+/// amount per pixel, a step edge by much more). Stereo matching fattens the foreground across
+/// occlusion edges: the wrong pixels are background pixels that took the foreground's disparity,
+/// so they lie on the near (higher-disparity) side of the edge as matched. That side, and pixels
+/// next to an invalid one, are dropped within `radius_px`; the far side only within
+/// `background_radius_px` (negative: the same as radius_px). Without this the fattened band
+/// lands as a ghost surface behind every step edge. Returns the number of pixels dropped.
+/// Buffers are row-major with `stride` elements per row.
 int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::ptrdiff_t stride, int radius_px, double jump_px,
-                   double focal_baseline_px_m);
+                   double focal_baseline_px_m, int background_radius_px = -1);
 
 }  // namespace footfall::fusion

@@ -24,6 +24,9 @@ struct HeightmapExtractionOptions {
   double min_weight = 1.0;
   int min_observations = 8;
   double weight_reference_sigma_m = 0.01;  ///< variance = s_ref^2 / W + voxel^2 / 12
+  /// A + to - crossing whose SDF values differ by more than this is an occlusion shadow's edge,
+  /// not a surface (FusionConfig::heightmap_max_crossing_step_voxels); 0 = every crossing counts.
+  double max_crossing_step_m = 0.0;
   /// Output grid in the humanoid frame; default: the window's footprint mapped into H:W.
   std::optional<GridGeometry> geometry;
 

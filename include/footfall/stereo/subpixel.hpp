@@ -17,6 +17,9 @@ struct SubpixelOptions {
   int iterations = 3;            ///< Gauss-Newton steps
   double max_shift_px = 1.0;     ///< total change allowed from the matcher's disparity
   double min_gradient = 2.0;     ///< RMS horizontal gradient (grey levels/px) a window needs to be refined
+  /// Pixels within half a window of a larger jump (or an invalid pixel) in the matcher's
+  /// disparity are left as they are; 0 = off.
+  double edge_jump_px = 1.0;
 };
 
 struct SubpixelStats {

@@ -1,0 +1,87 @@
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "footfall/core/error.hpp"
+#include "footfall/fusion/frame.hpp"
+
+namespace footfall::fusion {
+namespace {
+
+constexpr int kW = 40, kH = 20;
+constexpr double kFocalBaseline = 21.35;  // 305 px x 7 cm, the simulator's head camera
+
+/// Columns u < 20 at 1.0 m (the nearer, foreground side), the rest at 1.2 m: a 3.6 px
+/// disparity step between columns 19 and 20.
+std::vector<float> stepImage() {
+  std::vector<float> z(kW * kH);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) z[v * kW + u] = u < 20 ? 1.0f : 1.2f;
+  return z;
+}
+
+std::vector<int> droppedColumns(const std::vector<float>& z, int row) {
+  std::vector<int> cols;
+  for (int u = 0; u < kW; ++u)
+    if (std::isnan(z[row * kW + u])) cols.push_back(u);
+  return cols;
+}
+
+TEST(DepthEdges, TheNearSideOfAStepLosesMoreThanTheFarSide) {
+  // Stereo fattening gives background pixels the foreground's disparity: the wrong ones lie on
+  // the near side of the step as matched, so that side is dropped within 3 px, the far side
+  // within 1 px.
+  std::vector<float> z = stepImage(), sigma(z.size(), 0.01f);
+  const int dropped = maskDepthEdges(z.data(), sigma.data(), kW, kH, kW, 3, 0.7, kFocalBaseline, 1);
+  EXPECT_EQ(droppedColumns(z, 10), (std::vector<int>{16, 17, 18, 19, 20, 21}));
+  EXPECT_EQ(dropped, 6 * kH);
+  EXPECT_TRUE(std::isnan(sigma[10 * kW + 16]));
+  EXPECT_FALSE(std::isnan(sigma[10 * kW + 22]));
+  // Symmetric, as before the background radius existed (negative = same as radius_px).
+  z = stepImage();
+  maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline);
+  EXPECT_EQ(droppedColumns(z, 10), (std::vector<int>{16, 17, 18, 19, 20, 21, 22, 23}));
+  // Only the far side's disk (the near side's radius 0): it reaches across the step.
+  z = stepImage();
+  maskDepthEdges(z.data(), nullptr, kW, kH, kW, 0, 0.7, kFocalBaseline, 2);
+  EXPECT_EQ(droppedColumns(z, 10), (std::vector<int>{18, 19, 20, 21, 22}));
+  // Without a far-side radius the far side keeps every pixel.
+  z = stepImage();
+  maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 0);
+  EXPECT_EQ(droppedColumns(z, 10), (std::vector<int>{16, 17, 18, 19}));
+}
+
+TEST(DepthEdges, SmallStepsAndSlopesBelowTheJumpStay) {
+  // A floor seen from a pitched camera changes by well under 0.1 px of disparity per pixel; a
+  // step of 0.5 px is below the 0.7 px threshold.
+  std::vector<float> z(kW * kH);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) z[v * kW + u] = static_cast<float>(kFocalBaseline / (20.0 - 0.05 * v + (u < 20 ? 0.5 : 0.0)));
+  EXPECT_EQ(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 1), 0);
+  // The same step at 0.9 px is an edge.
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) z[v * kW + u] = static_cast<float>(kFocalBaseline / (20.0 + (u < 20 ? 0.9 : 0.0)));
+  EXPECT_GT(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 1), 0);
+}
+
+TEST(DepthEdges, PixelsNextToAHoleUseTheNearRadius) {
+  std::vector<float> z(kW * kH, 1.0f);
+  z[10 * kW + 20] = std::numeric_limits<float>::quiet_NaN();
+  const int dropped = maskDepthEdges(z.data(), nullptr, kW, kH, kW, 2, 0.7, kFocalBaseline, 0);
+  // The hole's four neighbours are edge pixels, each dropping a disk of radius 2.
+  EXPECT_GT(dropped, 12);
+  EXPECT_TRUE(std::isnan(z[10 * kW + 23]));
+  EXPECT_FALSE(std::isnan(z[10 * kW + 24]));
+}
+
+TEST(DepthEdges, BadArgumentsAreInputErrors) {
+  std::vector<float> z = stepImage();
+  EXPECT_THROW(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, 0.0, 1), Error);
+  EXPECT_THROW(maskDepthEdges(z.data(), nullptr, kW, kH, kW - 1, 3, 0.7, kFocalBaseline, 1), Error);
+  EXPECT_EQ(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 0, 0.7, kFocalBaseline, 0), 0);
+}
+
+}  // namespace
+}  // namespace footfall::fusion
