@@ -34,9 +34,10 @@ struct StereoConfig {
   int subpixel_window_px = 9;
   int subpixel_iterations = 3;
   /// Pixels within half a window of a jump of more than this in the matcher's disparity keep the
-  /// matcher's value: the window would straddle the edge and pull the far side towards the
-  /// foreground, smearing the step into a ramp that no edge test finds. 0 = refine everywhere.
-  double subpixel_edge_jump_px = 1.0;
+  /// matcher's value (the window would straddle the edge and pull the far side towards the
+  /// foreground). 0 = refine everywhere, the default: at 1 px the fused maps barely changed and
+  /// stereo walks of random courses got worse (docs/results/fusion.md).
+  double subpixel_edge_jump_px = 0.0;
   /// Matching noise in sigma_z = z^2 sigma_d / (f B). 0.17 px: measured for the default matcher
   /// on the simulator's rendered pairs (tests/stereo/test_sim_depth_model.cpp, 1-3.5 m).
   double disparity_sigma_px = 0.17;

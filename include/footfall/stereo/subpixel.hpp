@@ -19,7 +19,7 @@ struct SubpixelOptions {
   double min_gradient = 2.0;     ///< RMS horizontal gradient (grey levels/px) a window needs to be refined
   /// Pixels within half a window of a larger jump (or an invalid pixel) in the matcher's
   /// disparity are left as they are; 0 = off.
-  double edge_jump_px = 1.0;
+  double edge_jump_px = 0.0;
 };
 
 struct SubpixelStats {
