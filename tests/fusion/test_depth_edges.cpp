@@ -1,10 +1,12 @@
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "footfall/core/error.hpp"
+#include "footfall/fusion/config.hpp"
 #include "footfall/fusion/frame.hpp"
 
 namespace footfall::fusion {
@@ -81,6 +83,31 @@ TEST(DepthEdges, BadArgumentsAreInputErrors) {
   EXPECT_THROW(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, 0.0, 1), Error);
   EXPECT_THROW(maskDepthEdges(z.data(), nullptr, kW, kH, kW - 1, 3, 0.7, kFocalBaseline, 1), Error);
   EXPECT_EQ(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 0, 0.7, kFocalBaseline, 0), 0);
+}
+
+TEST(DepthEdges, OutOfRangeKeysAreConfigErrorsNamingTheKey) {
+  auto expectConfigError = [](const FusionConfig& c, const std::string& key) {
+    try {
+      c.validate();
+      ADD_FAILURE() << key << " out of range must be rejected";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.category(), ErrorCategory::Config);
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  };
+  FusionConfig c;
+  c.stereo_edge_mask_background_px = -1;
+  expectConfigError(c, "stereo_edge_mask_background_px");
+  c = FusionConfig{};
+  c.stereo_edge_mask_background_px = 33;
+  expectConfigError(c, "stereo_edge_mask_background_px");
+  c = FusionConfig{};
+  c.heightmap_max_crossing_step_voxels = -1.0;
+  expectConfigError(c, "heightmap_max_crossing_step_voxels");
+  c.heightmap_max_crossing_step_voxels = std::numeric_limits<double>::quiet_NaN();
+  expectConfigError(c, "heightmap_max_crossing_step_voxels");
+  c.heightmap_max_crossing_step_voxels = 0.0;  // off
+  EXPECT_NO_THROW(c.validate());
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "footfall/core/error.hpp"
+#include "footfall/stereo/config.hpp"
 #include "footfall/stereo/matcher.hpp"
 #include "footfall/stereo/subpixel.hpp"
 
@@ -149,6 +151,18 @@ TEST(Subpixel, RejectsBadInput) {
   SubpixelOptions even;
   even.window_px = 8;
   EXPECT_THROW(refineDisparity(img, img, d, even), Error);
+  SubpixelOptions negative_jump;
+  negative_jump.edge_jump_px = -1.0;
+  EXPECT_THROW(refineDisparity(img, img, d, negative_jump), Error);
+  StereoConfig config;
+  config.subpixel_edge_jump_px = -1.0;
+  try {
+    config.validate();
+    ADD_FAILURE() << "a negative stereo.subpixel_edge_jump_px must be rejected";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::Config);
+    EXPECT_NE(std::string(e.what()).find("subpixel_edge_jump_px"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
