@@ -20,6 +20,7 @@
 #include "footfall/core/json.hpp"
 #include "footfall/core/profiler.hpp"
 #include "footfall/fusion/bench.hpp"
+#include "footfall/core/memory.hpp"
 
 namespace {
 
@@ -127,6 +128,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  footfall::retainFreedHeapMemory();  // the same allocator settings as the footfall side
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

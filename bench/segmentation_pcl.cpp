@@ -31,6 +31,7 @@
 #include "footfall/terrain/benchmark.hpp"
 #include "footfall/terrain/regions.hpp"
 #include "footfall/terrain/segmentation.hpp"
+#include "footfall/core/memory.hpp"
 
 using namespace footfall;
 using namespace footfall::terrain;
@@ -181,6 +182,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  footfall::retainFreedHeapMemory();  // the same allocator settings as the footfall side
   try {
     return run(argc, argv);
   } catch (const Error& e) {

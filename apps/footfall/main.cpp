@@ -8,10 +8,13 @@
 #include "cli.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/log.hpp"
+#include "footfall/core/memory.hpp"
 #include "footfall/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace footfall;
+  // Per-frame and per-replan buffers are reused instead of faulted in again (core/memory.hpp).
+  retainFreedHeapMemory();
   CLI::App app{"footfall: continuous legged locomotion over uneven terrain from stereo fusion", "footfall"};
   app.set_version_flag("--version", std::string("footfall ") + std::string(kVersion));
   int verbose = 0;

@@ -490,8 +490,6 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       for (std::size_t i = 0; i < N && !noisy; ++i) noisy = gated[i] && map.variance.data()[i] > 0.0f;
     if (noisy) {
       two_sigma.assign(N, 0.0f);
-      for (std::size_t i = 0; i < N; ++i)
-        if (gated[i]) two_sigma[i] = static_cast<float>(2.0 * cellSigma(map, static_cast<int>(i / C), static_cast<int>(i % C)));
       cos_tol.assign(N, static_cast<float>(cos_normal));
       cos_tol_seed.assign(N, static_cast<float>(cos_seed));
       // Without trigonometry per cell (it dominated this loop): with u = 2 sigma / radius and
@@ -501,13 +499,21 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       const double cap = std::max(base, degToRad(config.noisy_normal_difference_cap_deg));
       const double cos_b = std::cos(base), sin_b = std::sin(base), u_cap = std::tan(cap - base), cos_cap = std::cos(cap);
       const double inv_radius = 1.0 / config.normal_radius_m;
-      for (std::size_t i = 0; i < N; ++i) {
-        if (!(two_sigma[i] > 0.0f)) continue;
-        const double u = two_sigma[i] * inv_radius;
-        const double cos_t = u >= u_cap ? cos_cap : (cos_b - u * sin_b) / std::sqrt(1.0 + u * u);
-        cos_tol[i] = static_cast<float>(cos_t);
-        cos_tol_seed[i] = static_cast<float>(std::sqrt(0.5 * (1.0 + cos_t)));
-      }
+      const float* var = map.variance.data();
+      const int bands = (R + kBandRows - 1) / kBandRows;
+      parallelFor(bands, config.threads, [&](int band) {
+        const std::size_t i_end = static_cast<std::size_t>(std::min(R, (band + 1) * kBandRows)) * C;
+        for (std::size_t i = static_cast<std::size_t>(band) * kBandRows * C; i < i_end; ++i) {
+          const float v = var[i];
+          if (!gated[i] || !(std::isfinite(v) && v > 0)) continue;  // cellSigma: 0
+          two_sigma[i] = static_cast<float>(2.0 * std::sqrt(static_cast<double>(v)));
+          if (!(two_sigma[i] > 0.0f)) continue;
+          const double u = two_sigma[i] * inv_radius;
+          const double cos_t = u >= u_cap ? cos_cap : (cos_b - u * sin_b) / std::sqrt(1.0 + u * u);
+          cos_tol[i] = static_cast<float>(cos_t);
+          cos_tol_seed[i] = static_cast<float>(std::sqrt(0.5 * (1.0 + cos_t)));
+        }
+      });
     }
   }
   auto cosTolerance = [&](std::size_t q) { return cos_tol.empty() ? cos_normal : static_cast<double>(cos_tol[q]); };
@@ -555,6 +561,17 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
       // Plane z = z0 + a (c - c0) + b (r - r0) in cell units, starting from the seed's local fit.
       const double z0 = height[start];
       double a = slope_x[start] * res, b = slope_y[start] * res, c_off = 0.0;
+      // The plane's normal and slope, recomputed only when the plane changes.
+      double pnx = 0, pny = 0, pnz = 1, plane_slope = 0, inv_norm = 1;
+      auto derive = [&] {
+        const double sx = a * inv_res, sy = b * inv_res;
+        inv_norm = 1.0 / std::sqrt(1.0 + sx * sx + sy * sy);
+        pnx = -sx * inv_norm;
+        pny = -sy * inv_norm;
+        pnz = inv_norm;
+        plane_slope = std::sqrt(sx * sx + sy * sy);
+      };
+      derive();
       // Moments of the segment's cells relative to the seed: 1, x, y, z, xx, xy, yy, xz, yz.
       double m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
       std::size_t refit_at = 16;
@@ -586,12 +603,9 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
             a = (cyy * cxz - cxy * cyz) / det;
             b = (cxx * cyz - cxy * cxz) / det;
             c_off = mz - a * mx - b * my;
+            derive();
           }
         }
-        const double sx = a * inv_res, sy = b * inv_res;
-        const double inv_norm = 1.0 / std::sqrt(1.0 + sx * sx + sy * sy);
-        const double pnx = -sx * inv_norm, pny = -sy * inv_norm, pnz = inv_norm;
-        const double plane_slope = std::sqrt(sx * sx + sy * sy);
         for (int d = 0; d < 4; ++d) {
           const int rr = r + dr[d], cc = c + dc[d];
           if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
@@ -658,14 +672,20 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // `planes`) over unlabelled gated cells on the plane, from queue[from] on; grown cells are
   // appended to the queue.
   auto growOver = [&](std::vector<int>& queue, std::size_t from, const std::vector<Plane>& planes) {
+    // Slopes of every plane, once (not per queued cell).
+    std::vector<std::array<double, 3>> slopes(planes.size());
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+      const Plane& plane = planes[k];
+      const double sx = -plane.normal.x() / plane.normal.z(), sy = -plane.normal.y() / plane.normal.z();
+      slopes[k] = {sx, sy, std::sqrt(sx * sx + sy * sy)};
+    }
     for (std::size_t head = from; head < queue.size(); ++head) {
       const int cell = queue[head];
       const int r = cell / C, c = cell - r * C;
       const auto p = static_cast<std::size_t>(cell);
       const int id = label[p];
       const Plane& plane = planes[static_cast<std::size_t>(id)];
-      const double sx = -plane.normal.x() / plane.normal.z(), sy = -plane.normal.y() / plane.normal.z();
-      const double plane_slope = std::sqrt(sx * sx + sy * sy);
+      const auto [sx, sy, plane_slope] = slopes[static_cast<std::size_t>(id)];
       for (int d = 0; d < 4; ++d) {
         const int rr = r + dr[d], cc = c + dc[d];
         if (rr < 0 || cc < 0 || rr >= R || cc >= C) continue;
@@ -739,13 +759,18 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     // Point moments of every group (core and grown cells, xy relative to the map origin): the
     // plane a merge would give is checked against every member's plane, since two faces within
     // the tolerance can still make a merged plane that tilts past it (a 3 mm step at the seam).
+    // Only groups with a compatible contact can merge: the others' moments are not needed.
+    std::vector<char> may_merge(clusters, 0);
+    for (const Contact& ct : contacts)
+      if (ct.compatible) may_merge[static_cast<std::size_t>(ct.a)] = may_merge[static_cast<std::size_t>(ct.b)] = 1;
     std::vector<Moments> moments;
-    if (!contacts.empty()) {
+    if (std::any_of(may_merge.begin(), may_merge.end(), [](char m) { return m != 0; })) {
       moments.assign(clusters, Moments{});
       for (int r = 0; r < R; ++r)
         for (int c = 0; c < C; ++c) {
           const int l = label[static_cast<std::size_t>(r) * C + c];
-          if (l >= 0) moments[static_cast<std::size_t>(l)].add(Eigen::Vector3d((c + 0.5) * res, (r + 0.5) * res, height[static_cast<std::size_t>(r) * C + c]));
+          if (l >= 0 && may_merge[static_cast<std::size_t>(l)])
+            moments[static_cast<std::size_t>(l)].add(Eigen::Vector3d((c + 0.5) * res, (r + 0.5) * res, height[static_cast<std::size_t>(r) * C + c]));
         }
     }
     for (const Contact& ct : contacts) {
@@ -779,10 +804,17 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   // cells: its core in breadth-first order, then the cells it grew over in growth order.
   // Merged segments (3d) live in the slot of their lowest index.
   std::vector<std::optional<Segment>> candidates(clusters);
+  {
+    std::vector<std::size_t> sizes(clusters, 0);
+    for (std::size_t k = 0; k < clusters; ++k)
+      if (alive[k]) sizes[static_cast<std::size_t>(root[k])] += begin[k + 1] - begin[k];
+    for (std::size_t i = core_cells; i < grow.size(); ++i) ++sizes[static_cast<std::size_t>(root[static_cast<std::size_t>(label[grow[i]])])];
+    for (std::size_t k = 0; k < clusters; ++k)
+      if (sizes[k] > 0) candidates[k].emplace().cells.reserve(sizes[k]);
+  }
   for (std::size_t k = 0; k < clusters; ++k) {
     if (!alive[k]) continue;
     auto& slot = candidates[static_cast<std::size_t>(root[k])];
-    if (!slot) slot.emplace();
     for (std::size_t i = begin[k]; i < begin[k + 1]; ++i) slot->cells.emplace_back(order[i] / C, order[i] % C);
   }
   for (std::size_t i = core_cells; i < grow.size(); ++i)
@@ -842,7 +874,9 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     const int half = std::max(1, static_cast<int>(std::floor(0.5 * foot.contact_width_m / res + 1e-9)));
     std::vector<int> regrow;
     std::vector<char> released(segments.size(), 0);
-    for (std::size_t k = 0; k < segments.size(); ++k) {
+    // Segments in parallel: each clears only its own cells' labels.
+    parallelFor(static_cast<int>(segments.size()), config.threads, [&](int n) {
+      const auto k = static_cast<std::size_t>(n);
       const CellMask mask = CellMask::fromCells(map.geometry, segments[k].cells);
       const CellMask bulk = opened(mask, half);
       for (const auto& p : segments[k].cells) {
@@ -852,7 +886,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
           released[k] = 1;
         }
       }
-    }
+    });
     if (std::any_of(released.begin(), released.end(), [](char x) { return x != 0; })) {
       std::vector<Plane> planes(segments.size());
       for (std::size_t k = 0; k < segments.size(); ++k) planes[k] = segments[k].fit.plane;
