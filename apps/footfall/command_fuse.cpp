@@ -331,7 +331,8 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
       CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
       fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
                              cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, K.fx * rig.baseline_m,
-                             cfg.fusion.stereo_edge_mask_background_px);
+                             cfg.fusion.stereo_edge_mask_background_px, cfg.fusion.stereo_edge_span_px,
+                             cfg.fusion.stereo_edge_span_jump_px);
     }
     valid_px += cv::countNonZero(depth.depth_m == depth.depth_m);
     total_px += std::int64_t(depth.width()) * depth.height();

@@ -238,7 +238,8 @@ void StereoPerception::processFrame(int k, double tk) {
       CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
       fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
                              config_.fusion.stereo_edge_mask_px, config_.fusion.stereo_edge_jump_px,
-                             rig.left.fx * rig.baseline_m, config_.fusion.stereo_edge_mask_background_px);
+                             rig.left.fx * rig.baseline_m, config_.fusion.stereo_edge_mask_background_px,
+                             config_.fusion.stereo_edge_span_px, config_.fusion.stereo_edge_span_jump_px);
       depth.valid.setTo(0, depth.depth_m != depth.depth_m);
     }
   }

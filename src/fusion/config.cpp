@@ -56,6 +56,8 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("stereo_edge_mask_px", stereo_edge_mask_px, "stereo depth: drop pixels this close to a depth edge (0 = off)");
   v.field("stereo_edge_mask_background_px", stereo_edge_mask_background_px, "stereo depth: the far side of a depth edge is dropped only this close to it");
   v.field("stereo_edge_jump_px", stereo_edge_jump_px, "stereo depth: a neighbour this far away in disparity is an edge");
+  v.field("stereo_edge_span_px", stereo_edge_span_px, "stereo depth: also compare pixels this far apart (a smeared edge; 0 or 1 = off)");
+  v.field("stereo_edge_span_jump_px", stereo_edge_span_jump_px, "stereo depth: pixels stereo_edge_span_px apart this far away in disparity are an edge");
   v.field("min_depth_m", min_depth_m, "depths below this are ignored");
   v.field("max_depth_m", max_depth_m, "depths beyond this are ignored");
   v.field("min_observations", min_observations, "dynamic filter: minimum frames a voxel must be seen in");
@@ -86,6 +88,10 @@ void FusionConfig::validate() const {
   if (stereo_edge_mask_background_px < 0 || stereo_edge_mask_background_px > 32)
     fail(ErrorCategory::Config, "fusion.stereo_edge_mask_background_px must be in [0, 32], got {}", stereo_edge_mask_background_px);
   if (!(stereo_edge_jump_px > 0)) fail(ErrorCategory::Config, "fusion.stereo_edge_jump_px must be positive");
+  if (stereo_edge_span_px < 0 || stereo_edge_span_px > 32)
+    fail(ErrorCategory::Config, "fusion.stereo_edge_span_px must be in [0, 32] (0 or 1 = off), got {}", stereo_edge_span_px);
+  if (!(stereo_edge_span_jump_px > 0) || !std::isfinite(stereo_edge_span_jump_px))
+    fail(ErrorCategory::Config, "fusion.stereo_edge_span_jump_px must be positive, got {}", stereo_edge_span_jump_px);
   if (!(min_depth_m >= 0 && max_depth_m > min_depth_m)) fail(ErrorCategory::Config, "fusion.min_depth_m / max_depth_m must satisfy 0 <= min < max");
   if (min_observations < 0 || min_observations > 65535) fail(ErrorCategory::Config, "fusion.min_observations must be in [0, 65535]");
   if (!(min_weight >= 0)) fail(ErrorCategory::Config, "fusion.min_weight must be >= 0");

@@ -46,7 +46,7 @@ int FusionFrame::validDepthCount(double min_depth_m, double max_depth_m) const {
 }
 
 int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::ptrdiff_t stride, int radius_px, double jump_px,
-                   double focal_baseline_px_m, int background_radius_px) {
+                   double focal_baseline_px_m, int background_radius_px, int span_px, double span_jump_px) {
   if (background_radius_px < 0) background_radius_px = radius_px;
   if ((radius_px <= 0 && background_radius_px <= 0) || width <= 0 || height <= 0) return 0;
   if (!(focal_baseline_px_m > 0)) fail(ErrorCategory::Input, "maskDepthEdges: focal length x baseline must be positive");
@@ -58,6 +58,8 @@ int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::p
   enum : std::uint8_t { kNone = 0, kFar = 1, kNear = 2, kHole = 4 };
   std::vector<std::uint8_t> edge(std::size_t(width) * height, kNone);
   const float jump_inv_z = static_cast<float>(jump_px / focal_baseline_px_m);  // |1/z1 - 1/z2| threshold
+  if (span_px > 1 && !(span_jump_px > 0)) fail(ErrorCategory::Input, "maskDepthEdges: span jump must be positive, got {}", span_jump_px);
+  const float span_inv_z = static_cast<float>(span_jump_px / focal_baseline_px_m);
   for (int v = 0; v < height; ++v)
     for (int u = 0; u < width; ++u) {
       const float z = at(u, v);
@@ -76,6 +78,7 @@ int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::p
           else if (jump < -jump_inv_z) mark |= kFar;
         }
       }
+
       edge[std::size_t(v) * width + u] = mark;
     }
   // Disk dilation of the edge pixels; the dropped set is marked first so that dropping does not
@@ -104,6 +107,23 @@ int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::p
       else if (mark & kNear) dilate(u, v, radius_px, 1.0f / at(u, v) - jump_inv_z);
       if (mark & kFar) dilate(u, v, background_radius_px, 0.0f);
     }
+  // Smeared edges: two valid pixels span_px apart in a row or column whose disparities differ by
+  // more than span_jump_px drop every pixel between them (their own steps may all be below
+  // jump_px). No disk: the span already covers the ramp, and a disk would eat into the tops.
+  if (span_px > 1) {
+    auto smeared = [&](int u0, int v0, int u1, int v1) {
+      const float z0 = at(u0, v0), z1 = at(u1, v1);
+      return z0 > 0 && std::isfinite(z0) && z1 > 0 && std::isfinite(z1) && std::abs(1.0f / z0 - 1.0f / z1) > span_inv_z;
+    };
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u + span_px < width; ++u)
+        if (smeared(u, v, u + span_px, v))
+          for (int k = 0; k <= span_px; ++k) drop[std::size_t(v) * width + u + k] = 1;
+    for (int v = 0; v + span_px < height; ++v)
+      for (int u = 0; u < width; ++u)
+        if (smeared(u, v, u, v + span_px))
+          for (int k = 0; k <= span_px; ++k) drop[std::size_t(v + k) * width + u] = 1;
+  }
   int dropped = 0;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int v = 0; v < height; ++v)

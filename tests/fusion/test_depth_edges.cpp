@@ -68,6 +68,34 @@ TEST(DepthEdges, SmallStepsAndSlopesBelowTheJumpStay) {
   EXPECT_GT(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 1), 0);
 }
 
+TEST(DepthEdges, ASmearedEdgeIsCaughtOverASpan) {
+  // A rim at 20 px of disparity (1.07 m) over a floor at 18.5 px, the matcher's ramp between
+  // them over columns 18-23: 0.25 px per pixel, each step below the 0.7 px jump.
+  auto smear = [] {
+    std::vector<float> z(kW * kH);
+    for (int v = 0; v < kH; ++v)
+      for (int u = 0; u < kW; ++u) {
+        const double d = u < 18 ? 20.0 : u > 23 ? 18.5 : 20.0 - 0.25 * (u - 17);
+        z[v * kW + u] = static_cast<float>(kFocalBaseline / d);
+      }
+    return z;
+  };
+  std::vector<float> z = smear();
+  EXPECT_EQ(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 3), 0) << "neighbour steps alone miss it";
+  z = smear();
+  maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 3, 4, 0.9);
+  for (int u = 18; u <= 23; ++u) EXPECT_TRUE(std::isnan(z[10 * kW + u])) << "ramp pixel " << u << " kept";
+  EXPECT_FALSE(std::isnan(z[10 * kW + 5]));   // the rim away from the edge stays
+  EXPECT_FALSE(std::isnan(z[10 * kW + 35]));  // and the floor
+  // A plane with a steep but real disparity gradient (0.1 px per pixel, ten times the floor's)
+  // keeps every pixel.
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) z[v * kW + u] = static_cast<float>(kFocalBaseline / (20.0 - 0.1 * u + 0.05 * v));
+  EXPECT_EQ(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 3, 4, 0.9), 0);
+  // A non-positive span jump is an input error.
+  EXPECT_THROW(maskDepthEdges(z.data(), nullptr, kW, kH, kW, 3, 0.7, kFocalBaseline, 3, 4, 0.0), Error);
+}
+
 TEST(DepthEdges, PixelsNextToAHoleUseTheNearRadius) {
   std::vector<float> z(kW * kH, 1.0f);
   z[10 * kW + 20] = std::numeric_limits<float>::quiet_NaN();
@@ -107,6 +135,15 @@ TEST(DepthEdges, OutOfRangeKeysAreConfigErrorsNamingTheKey) {
   c.heightmap_max_crossing_step_voxels = std::numeric_limits<double>::quiet_NaN();
   expectConfigError(c, "heightmap_max_crossing_step_voxels");
   c.heightmap_max_crossing_step_voxels = 0.0;  // off
+  EXPECT_NO_THROW(c.validate());
+  c = FusionConfig{};
+  c.stereo_edge_span_px = 33;
+  expectConfigError(c, "stereo_edge_span_px");
+  c = FusionConfig{};
+  c.stereo_edge_span_jump_px = 0.0;
+  expectConfigError(c, "stereo_edge_span_jump_px");
+  c = FusionConfig{};
+  c.stereo_edge_span_px = 0;  // off
   EXPECT_NO_THROW(c.validate());
 }
 

@@ -44,11 +44,12 @@ fs::path copyOf(const std::string& name) {
 
 test::CliResult fuse(const fs::path& data, const fs::path& out) {
   // Coarse voxels and heightmap cells keep the test fast; the LIDAR baseline with few beams. At
-  // 192 px the stereo depth is 2.7x noisier than at 512 px (7x the variance): a low weight gate.
+  // 192 px the stereo depth is 2.7x noisier than at 512 px (7x the variance): a low weight gate;
+  // the depth-edge mask and its span scaled down with the image.
   return test::runCli("-q fuse \"" + data.string() + "\" --out \"" + out.string() +
                       "\" --no-mesh --set fusion.voxel_size_m=0.04 --set fusion.truncation_m=0.12 --set fusion.min_observations=2 "
                       "--set fusion.min_weight=0.002 --set fusion.heightmap_resolution_m=0.04 --set stereo.num_disparities_px=32 "
-                      "--set fusion.stereo_edge_mask_px=1 --set sim.lidar.beams_per_line=60 --eval-every 2");
+                      "--set fusion.stereo_edge_mask_px=1 --set fusion.stereo_edge_span_px=2 --set sim.lidar.beams_per_line=60 --eval-every 2");
 }
 
 TEST(FuseStereo, WritesOutputsAndErrorsAgainstTheCourse) {

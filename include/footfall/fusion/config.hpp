@@ -53,6 +53,13 @@ struct FusionConfig {
   /// window straddles the edge), which a floor behind a block's rim shows as a ramp.
   int stereo_edge_mask_background_px = 3;
   double stereo_edge_jump_px = 1.0;
+  /// Pixels this far apart (in a row or column) whose disparities differ by more than
+  /// stereo_edge_span_jump_px are a depth edge too: matching smears an edge into a ramp of
+  /// several pixels, each step below stereo_edge_jump_px, which otherwise fuses as a slope from a
+  /// rim down into its occlusion shadow (the floor behind a block, the tread below a step).
+  /// 0 or 1 = off.
+  int stereo_edge_span_px = 4;
+  double stereo_edge_span_jump_px = 1.0;
   double min_depth_m = 0.3;
   double max_depth_m = 6.0;
   int min_observations = 8;            ///< voxels seen fewer times are excluded from outputs

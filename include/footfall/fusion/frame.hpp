@@ -52,9 +52,14 @@ struct FusionFrame {
 /// so they lie on the near (higher-disparity) side of the edge as matched. That side, and pixels
 /// next to an invalid one, are dropped within `radius_px`; the far side only within
 /// `background_radius_px` (negative: the same as radius_px). Without this the fattened band
-/// lands as a ghost surface behind every step edge. Returns the number of pixels dropped.
-/// Buffers are row-major with `stride` elements per row.
+/// lands as a ghost surface behind every step edge. With `span_px` > 1, pixels whose disparity
+/// differs by more than `span_jump_px` from the pixel `span_px` away (in the same four
+/// directions) are edges too: semi-global matching and the sub-pixel refinement also smear an
+/// edge into a gradual ramp over a few pixels, each step below `jump_px`, which fuses as a slope
+/// falling from a rim into its occlusion shadow. A plane's disparity changes by a constant
+/// B n_y / h per pixel (~0.03 px for the floor seen from a head camera), far below such a ramp.
+/// Returns the number of pixels dropped. Buffers are row-major with `stride` elements per row.
 int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::ptrdiff_t stride, int radius_px, double jump_px,
-                   double focal_baseline_px_m, int background_radius_px = -1);
+                   double focal_baseline_px_m, int background_radius_px = -1, int span_px = 0, double span_jump_px = 1.0);
 
 }  // namespace footfall::fusion
