@@ -57,8 +57,10 @@ struct FusionConfig {
   /// stereo_edge_span_jump_px are a depth edge too: matching smears an edge into a ramp of
   /// several pixels, each step below stereo_edge_jump_px, which otherwise fuses as a slope from a
   /// rim down into its occlusion shadow (the floor behind a block, the tread below a step).
-  /// 0 or 1 = off.
-  int stereo_edge_span_px = 4;
+  /// 0 or 1 = off (the default: with 4 px the fused floor behind rims is far better, but the
+  /// dropped pixels were also the evidence of where a top ends, and stereo walks then stepped
+  /// off block edges; docs/results/fusion.md).
+  int stereo_edge_span_px = 0;
   double stereo_edge_span_jump_px = 1.0;
   double min_depth_m = 0.3;
   double max_depth_m = 6.0;
