@@ -78,7 +78,6 @@ int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::p
           else if (jump < -jump_inv_z) mark |= kFar;
         }
       }
-
       edge[std::size_t(v) * width + u] = mark;
     }
   // Disk dilation of the edge pixels; the dropped set is marked first so that dropping does not

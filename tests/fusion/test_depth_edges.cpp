@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/config_errors.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/fusion/config.hpp"
 #include "footfall/fusion/frame.hpp"
@@ -114,15 +115,7 @@ TEST(DepthEdges, BadArgumentsAreInputErrors) {
 }
 
 TEST(DepthEdges, OutOfRangeKeysAreConfigErrorsNamingTheKey) {
-  auto expectConfigError = [](const FusionConfig& c, const std::string& key) {
-    try {
-      c.validate();
-      ADD_FAILURE() << key << " out of range must be rejected";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.category(), ErrorCategory::Config);
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
-  };
+  const auto expectConfigError = [](const FusionConfig& c, const std::string& key) { test::expectConfigErrorNaming(c, key); };
   FusionConfig c;
   c.stereo_edge_mask_background_px = -1;
   expectConfigError(c, "stereo_edge_mask_background_px");

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "common/config_errors.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/stereo/config.hpp"
 #include "footfall/stereo/matcher.hpp"
@@ -156,13 +157,7 @@ TEST(Subpixel, RejectsBadInput) {
   EXPECT_THROW(refineDisparity(img, img, d, negative_jump), Error);
   StereoConfig config;
   config.subpixel_edge_jump_px = -1.0;
-  try {
-    config.validate();
-    ADD_FAILURE() << "a negative stereo.subpixel_edge_jump_px must be rejected";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.category(), ErrorCategory::Config);
-    EXPECT_NE(std::string(e.what()).find("subpixel_edge_jump_px"), std::string::npos) << e.what();
-  }
+  test::expectConfigErrorNaming(config, "subpixel_edge_jump_px");
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/config_errors.hpp"
 #include "footfall/core/angles.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/terrain/block_field.hpp"
@@ -225,15 +226,7 @@ TEST(Segmentation, BadInputGivesEmptyRegionsOrAClearError) {
   EXPECT_THROW(config.validate(), Error);
   // The keys of the narrow-yaw fallback and of the merging: out of range is a config error
   // naming the key.
-  auto expectConfigError = [](const TerrainConfig& c, const std::string& key) {
-    try {
-      c.validate();
-      ADD_FAILURE() << key << " out of range must be rejected";
-    } catch (const Error& e) {
-      EXPECT_EQ(e.category(), ErrorCategory::Config);
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
-  };
+  const auto expectConfigError = [](const TerrainConfig& c, const std::string& key) { test::expectConfigErrorNaming(c, key); };
   TerrainConfig narrow;
   narrow.min_yaw_half_range_rad = 0.0;
   expectConfigError(narrow, "min_yaw_half_range_rad");

@@ -58,6 +58,7 @@ struct FusionFrame {
 /// edge into a gradual ramp over a few pixels, each step below `jump_px`, which fuses as a slope
 /// falling from a rim into its occlusion shadow. A plane's disparity changes by a constant
 /// B n_y / h per pixel (~0.03 px for the floor seen from a head camera), far below such a ramp.
+/// The span applies only while the mask is on (a radius above 0).
 /// Returns the number of pixels dropped. Buffers are row-major with `stride` elements per row.
 int maskDepthEdges(float* depth_m, float* sigma_m, int width, int height, std::ptrdiff_t stride, int radius_px, double jump_px,
                    double focal_baseline_px_m, int background_radius_px = -1, int span_px = 0, double span_jump_px = 1.0);
