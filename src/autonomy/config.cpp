@@ -18,6 +18,9 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("max_wait_for_map_s", max_wait_for_map_s, "standing time without any region before giving up");
   v.field("max_steps_without_progress", max_steps_without_progress, "executed steps without min_progress_m of progress before giving up (0: never)");
   v.field("min_progress_m", min_progress_m, "progress along the heading (or towards a user goal) that counts");
+  v.field("vantage_after_steps", vantage_after_steps, "steps without progress before backing away to look again (0: never)");
+  v.field("vantage_backoff_m", vantage_backoff_m, "how far to back away from a dead end");
+  v.field("max_vantage_backoffs", max_vantage_backoffs, "back-offs per dead end");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
   v.field("start_ground_prior_radius_m", start_ground_prior_radius_m, "unobserved ground this close to the start feet is their plane");
   v.field("segment_behind_m", segment_behind_m, "segmentation window starts this far behind the stance");
@@ -45,6 +48,10 @@ void AutonomyConfig::validate() const {
   if (max_consecutive_failed_plans < 1) fail(ErrorCategory::Config, "autonomy.max_consecutive_failed_plans must be >= 1");
   if (max_steps_without_progress < 0) fail(ErrorCategory::Config, "autonomy.max_steps_without_progress must be >= 0");
   if (!(min_progress_m > 0)) fail(ErrorCategory::Config, "autonomy.min_progress_m must be positive, got {}", min_progress_m);
+  if (vantage_after_steps < 0) fail(ErrorCategory::Config, "autonomy.vantage_after_steps must be >= 0, got {}", vantage_after_steps);
+  if (!(vantage_backoff_m > 0 && vantage_backoff_m <= 2.0))
+    fail(ErrorCategory::Config, "autonomy.vantage_backoff_m must be in (0, 2], got {}", vantage_backoff_m);
+  if (max_vantage_backoffs < 0) fail(ErrorCategory::Config, "autonomy.max_vantage_backoffs must be >= 0, got {}", max_vantage_backoffs);
 }
 
 }  // namespace footfall::autonomy

@@ -114,8 +114,9 @@ class PerceptionWorker {
 // One replanning: Algorithm 1's body after the stance prediction. Runs on the planning thread.
 ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> map, const Stance& predicted, Side first_swing,
                    const FootstepPlan* previous, const Eigen::Vector2d& course_line_origin, const WalkOptions& options,
-                   Profiler& profiler, Clock::time_point start) {
+                   Profiler& profiler, Clock::time_point start, const std::optional<Eigen::Vector3d>& vantage_goal) {
   ReplanEvent ev;
+  ev.vantage = vantage_goal.has_value();
   ev.predicted_stance = predicted;
   ev.first_swing = first_swing;
   if (!map) {
@@ -132,8 +133,9 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   }
   // An empty set is a perception gap, not the end of the course; nor is terrain seen ahead that
   // has no steppable region yet. Only when nothing lies ahead does the walk end.
-  const bool no_region_ahead =
-      !ev.regions->regions.empty() && !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
+  // Backing away from a dead end is not the end of the course, whatever lies ahead.
+  const bool no_region_ahead = !vantage_goal && !ev.regions->regions.empty() &&
+                               !regionsAhead(*ev.regions, predicted, cfg.heading_rad, cfg.region_ahead_margin_m);
   if (no_region_ahead && !options.user_goal &&
       knownTerrainAhead(window, predicted, cfg.heading_rad, cfg.region_ahead_margin_m + cfg.goal_beyond_farthest_region_m * 0.25)) {
     ev.waiting_for_terrain = true;
@@ -142,7 +144,9 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
     return ev;
   }
   ev.end_of_course = no_region_ahead;
-  if (options.user_goal) {
+  if (vantage_goal) {
+    ev.goal = vantage_goal;
+  } else if (options.user_goal) {
     ev.goal = options.user_goal;
     if ((predicted.midpoint().head<2>() - options.user_goal->head<2>()).norm() < cfg.goal_tolerance_m) ev.end_of_course = true;
   } else {
@@ -239,6 +243,10 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
   };
   double best_progress = progressOf(robot.stanceEstimate());
   int steps_without_progress = 0;
+  // Backing away from a dead end: the goal behind the stance, the steps spent on it, and the
+  // back-offs since the last progress.
+  std::optional<Eigen::Vector3d> vantage_goal;
+  int vantage_steps = 0, backoffs_here = 0;
 
   auto accept = [&](ReplanEvent& ev) {
     if (ev.end_of_course) end_of_course = true;
@@ -288,7 +296,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         waitForPerception(t);
         const Clock::time_point start = Clock::now();
         ReplanEvent ev = replan(stages, takeSnapshot(robot.stanceEstimate()), robot.stanceEstimate(), next_swing, nullptr, course_line_origin, options,
-                                *result.profiler, start);
+                                *result.profiler, start, vantage_goal);
         ev.time_s = t;
         ev.executed_steps = static_cast<int>(result.steps.size());
         ev.while_standing = true;
@@ -326,8 +334,8 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       const Clock::time_point liftoff_wall = Clock::now();
       auto snapshot = takeSnapshot(predicted);
       const FootstepPlan previous = queued_plan;
-      auto pending = std::async(std::launch::async, [&, snapshot, predicted, previous, side = opposite(step.side)] {
-        return replan(stages, snapshot, predicted, side, &previous, course_line_origin, options, *result.profiler, liftoff_wall);
+      auto pending = std::async(std::launch::async, [&, snapshot, predicted, previous, side = opposite(step.side), goal = vantage_goal] {
+        return replan(stages, snapshot, predicted, side, &previous, course_line_origin, options, *result.profiler, liftoff_wall, goal);
       });
       const double t_land = robot.touchdownTime();
       worker.advanceTo(t_land);  // perception keeps running while planning
@@ -371,9 +379,28 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         break;
       }
       const double progress = progressOf(robot.stanceEstimate());
-      if (progress > best_progress + cfg.min_progress_m) {
+      if (vantage_goal) {
+        // Backed far enough (or long enough): walk on from the new view point. The dead end's
+        // progress still has to be beaten, within a fresh allowance of steps.
+        const bool there = (robot.stanceEstimate().midpoint().head<2>() - vantage_goal->head<2>()).norm() < cfg.goal_tolerance_m;
+        if (there || ++vantage_steps >= 2 * cfg.vantage_after_steps) {
+          vantage_goal.reset();
+          steps_without_progress = 0;
+        }
+      } else if (progress > best_progress + cfg.min_progress_m) {
         best_progress = progress;
         steps_without_progress = 0;
+        backoffs_here = 0;
+      } else if (cfg.vantage_after_steps > 0 && backoffs_here < cfg.max_vantage_backoffs &&
+                 steps_without_progress + 1 >= cfg.vantage_after_steps * (backoffs_here + 1)) {
+        const Eigen::Vector2d back = robot.stanceEstimate().midpoint().head<2>() - cfg.vantage_backoff_m * heading_dir;
+        vantage_goal = Eigen::Vector3d(back.x(), back.y(), cfg.heading_rad);
+        vantage_steps = 0;
+        ++backoffs_here;
+        ++result.vantage_backoffs;
+        ++steps_without_progress;
+        log().info("no progress in {} steps: backing away {:.2f} m to look at the ground ahead again", steps_without_progress,
+                   cfg.vantage_backoff_m);
       } else if (++steps_without_progress >= cfg.max_steps_without_progress && cfg.max_steps_without_progress > 0) {
         result.halt_reason = fmt::format("stuck: {} steps without {:.2f} m of progress (stepping in place at a dead end)",
                                          steps_without_progress, cfg.min_progress_m);

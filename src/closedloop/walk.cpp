@@ -157,6 +157,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   m.extra["halt_reason"] = w.halt_reason;
   m.extra["fell"] = w.fell;
   m.extra["rejected_plans"] = w.rejected_plans;
+  m.extra["vantage_backoffs"] = w.vantage_backoffs;
   if (auto* stereo = dynamic_cast<StereoPerception*>(perception.get())) m.extra["valid_depth_fraction"] = stereo->validDepthFraction();
 
   // Replannings and the steps they produced.

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/config_errors.hpp"
 #include "footfall/autonomy/navigation.hpp"
 #include "footfall/autonomy/walking_loop.hpp"
 #include "footfall/core/error.hpp"
@@ -469,6 +470,7 @@ TEST(WalkingLoop, SteppingInPlaceAtADeadEndHaltsAsStuck) {
   WalkOptions o = fastOptions();
   o.autonomy.max_steps = 100;
   o.autonomy.max_steps_without_progress = 6;
+  o.autonomy.vantage_after_steps = 0;  // no backing away: this test is about the halt
   const WalkResult r = runWalkingLoop(robot, perception, s, o);
   EXPECT_FALSE(r.reached_end);
   EXPECT_EQ(r.steps.size(), 6u);
@@ -480,4 +482,69 @@ TEST(WalkingLoop, SteppingInPlaceAtADeadEndHaltsAsStuck) {
   FakePerception perception2;
   const WalkResult w = runWalkingLoop(walker, perception2, stages(), o);
   EXPECT_TRUE(w.reached_end) << w.halt_reason;
+}
+
+namespace {
+// A planner at a dead end that opens only once seen from farther back: towards a goal behind
+// the stance it steps back 0.15 m; ahead it steps in place until the stance has been at
+// x <= -0.25 (after which the ground ahead is "seen" and it walks on), or forever if `never`.
+LoopStages deadEndStages(std::shared_ptr<std::atomic<bool>> seen, bool never) {
+  LoopStages s = stages();
+  s.plan = [seen, never](const PlanRequest& req) {
+    const double mid_x = req.stance.midpoint().x();
+    if (mid_x <= -0.25 && !never) *seen = true;
+    if (*seen) return greedyPlan(req);
+    PlanOutcome out;
+    const Footstep& f = req.stance.foot(req.first_swing);
+    const double x = req.goal.x() < mid_x - 0.05 ? f.position.x() - 0.15 : f.position.x();
+    out.plan.steps.push_back(foot(req.first_swing, x, f.position.y()));
+    out.ok = true;
+    out.status = "optimal";
+    return out;
+  };
+  return s;
+}
+}  // namespace
+
+TEST(WalkingLoop, BacksAwayFromADeadEndToLookAgain) {
+  ExactRobot robot;
+  FakePerception perception;
+  auto seen = std::make_shared<std::atomic<bool>>(false);
+  WalkOptions o = fastOptions();
+  o.autonomy.max_steps = 100;
+  o.autonomy.vantage_after_steps = 4;
+  o.autonomy.vantage_backoff_m = 0.3;
+  const WalkResult r = runWalkingLoop(robot, perception, deadEndStages(seen, false), o);
+  EXPECT_TRUE(r.reached_end) << r.halt_reason;
+  EXPECT_EQ(r.vantage_backoffs, 1);
+  EXPECT_TRUE(*seen);
+  int vantage_plans = 0;
+  for (const auto& ev : r.replans) vantage_plans += ev.vantage && ev.accepted;
+  EXPECT_GE(vantage_plans, 2) << "the back-off is planned, step by step, towards the goal behind";
+  EXPECT_GT(robot.stanceEstimate().midpoint().x(), 2.5) << "and the walk goes on to the end";
+}
+
+TEST(WalkingLoop, ADeadEndThatStaysClosedStillHaltsAfterTheBackOffs) {
+  ExactRobot robot;
+  FakePerception perception;
+  WalkOptions o = fastOptions();
+  o.autonomy.max_steps = 200;
+  o.autonomy.max_steps_without_progress = 10;
+  o.autonomy.vantage_after_steps = 3;
+  o.autonomy.max_vantage_backoffs = 2;
+  const WalkResult r = runWalkingLoop(robot, perception, deadEndStages(std::make_shared<std::atomic<bool>>(false), true), o);
+  EXPECT_FALSE(r.reached_end);
+  EXPECT_EQ(r.vantage_backoffs, 2);
+  EXPECT_NE(r.halt_reason.find("stuck"), std::string::npos) << r.halt_reason;
+  EXPECT_LT(r.steps.size(), 60u);
+  // Bad values are config errors naming the key.
+  AutonomyConfig c;
+  c.vantage_backoff_m = 0.0;
+  test::expectConfigErrorNaming(c, "vantage_backoff_m");
+  c = AutonomyConfig{};
+  c.vantage_after_steps = -1;
+  test::expectConfigErrorNaming(c, "vantage_after_steps");
+  c = AutonomyConfig{};
+  c.max_vantage_backoffs = -1;
+  test::expectConfigErrorNaming(c, "max_vantage_backoffs");
 }

@@ -25,6 +25,14 @@ struct AutonomyConfig {
   /// Atlas gait) for a LIDAR map to fill in while the robot marks time. 0 disables.
   int max_steps_without_progress = 25;
   double min_progress_m = 0.10;
+  /// A dead end is often ground the robot cannot see from where it stands: below the camera's
+  /// field of view or behind its own legs, right ahead of the toes. After this many executed steps
+  /// without progress the robot backs away by vantage_backoff_m (a plan towards a goal behind the
+  /// stance, still only on regions) so that the camera sees that ground from farther away, then
+  /// walks on; at most max_vantage_backoffs times per dead end. 0 disables.
+  int vantage_after_steps = 6;
+  double vantage_backoff_m = 0.35;
+  int max_vantage_backoffs = 2;
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
   /// The robot's own legs hide the ground around its feet from the head camera. At the start
   /// nothing has been seen there yet, so the perception pipelines take the unobserved cells within

@@ -40,6 +40,8 @@ struct ReplanEvent {
   /// Terrain is seen ahead but no region there is steppable yet (e.g. fused cells still too few
   /// observations): not the end of the course; standing, the robot waits for it like for the map.
   bool waiting_for_terrain = false;
+  /// Planned towards a vantage point behind the stance (backing away from a dead end).
+  bool vantage = false;
   double latency_ms = 0.0;      ///< wall time from liftoff to validated plan
   std::map<std::string, double> stage_ms;  ///< segment, plan, validate (wall ms)
 };
@@ -63,6 +65,7 @@ struct WalkResult {
   int stops = 0;         ///< times the robot stood still waiting for a plan
   int late_plans = 0;
   int rejected_plans = 0;///< failed or invalid plans (the queue was kept)
+  int vantage_backoffs = 0;  ///< times the robot backed away from a dead end to look again
   int unsafe_steps = 0;
   bool fell = false;
   bool reached_end = false;  ///< halted because no region lay ahead or the user goal was reached
