@@ -177,4 +177,28 @@ std::shared_ptr<const Heightmap> Perception::snapshotWindow(const MapWindow& win
   return std::make_shared<const Heightmap>(cropToWindow(*map, window));
 }
 
+void addStanceFootholds(RegionSet& regions, const Stance& stance, double half_size_m, double half_yaw_rad) {
+  int next_id = 0;
+  for (const auto& r : regions.regions) next_id = std::max(next_id, r.id + 1);
+  for (const Footstep* f : {&stance.left, &stance.right}) {
+    if (!f->position.allFinite() || !std::isfinite(f->yaw_rad) || !f->normal.allFinite() || !(f->normal.z() > 1e-3)) continue;
+    SafeRegion r;
+    r.id = next_id++;
+    r.plane = Plane::fromPointNormal(f->position, f->normal.normalized());
+    const double x = f->position.x(), y = f->position.y();
+    r.polygon = ConvexPolygon2::fromVertices({{x - half_size_m, y - half_size_m},
+                                              {x + half_size_m, y - half_size_m},
+                                              {x + half_size_m, y + half_size_m},
+                                              {x - half_size_m, y + half_size_m}});
+    r.yaw_min_rad = f->yaw_rad - half_yaw_rad;
+    r.yaw_max_rad = f->yaw_rad + half_yaw_rad;
+    r.A.resize(6, 3);
+    r.A << 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1;
+    r.b.resize(6);
+    r.b << x + half_size_m, -(x - half_size_m), y + half_size_m, -(y - half_size_m), r.yaw_max_rad, -r.yaw_min_rad;
+    r.area_m2 = r.polygon.area();
+    regions.regions.push_back(std::move(r));
+  }
+}
+
 }  // namespace footfall::autonomy

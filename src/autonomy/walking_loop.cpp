@@ -175,6 +175,15 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   {
     ScopedTimer t(profiler, "plan");
     ev.outcome = stages.plan(request);
+    if (!ev.outcome.ok && cfg.stance_footholds) {
+      // Only as a fallback: a foothold repeats a placement, good or bad, so the regions decide
+      // whenever they can.
+      RegionSet with_footholds = *request.regions;
+      addStanceFootholds(with_footholds, predicted);
+      request.regions = std::make_shared<const RegionSet>(std::move(with_footholds));
+      ev.outcome = stages.plan(request);
+      ev.used_footholds = true;
+    }
     ev.stage_ms["plan"] = t.stop();
   }
   if (!ev.outcome.ok) {

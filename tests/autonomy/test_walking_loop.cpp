@@ -159,6 +159,35 @@ WalkOptions fastOptions() {
 
 }  // namespace
 
+TEST(Navigation, StanceFootholdsHoldExactlyTheFeet) {
+  Stance s;
+  s.left = foot(Side::Left, 1.0, 0.13);
+  s.left.position.z() = 0.15;
+  s.left.yaw_rad = 0.1;
+  s.right = foot(Side::Right, 0.8, -0.13);
+  s.right.normal = Eigen::Vector3d(0.1, 0.0, 1.0).normalized();  // a tilted top
+  RegionSet set = walkway();
+  addStanceFootholds(set, s);
+  ASSERT_EQ(set.regions.size(), 3u);
+  set.validate();
+  const SafeRegion& l = set.regions[1];
+  const SafeRegion& r = set.regions[2];
+  EXPECT_EQ(l.id, 1);
+  EXPECT_EQ(r.id, 2);
+  EXPECT_TRUE(l.containsFoot(1.0, 0.13, 0.1));
+  EXPECT_FALSE(l.containsFoot(1.01, 0.13, 0.1)) << "a centimetre off the foot is not known to be supported";
+  EXPECT_FALSE(l.containsFoot(1.0, 0.13, 0.2)) << "nor another yaw";
+  EXPECT_NEAR(l.heightAt(1.0, 0.13), 0.15, 1e-12);
+  EXPECT_TRUE(r.containsFoot(0.8, -0.13, 0.0));
+  EXPECT_NEAR(r.heightAt(0.8, -0.13), 0.0, 1e-12);
+  EXPECT_NEAR(r.heightAt(0.801, -0.13), -0.0001, 1e-6) << "on the tilted foot's own plane";
+  // A foot with a non-finite pose adds nothing.
+  s.left.position.x() = std::nan("");
+  RegionSet only_right;
+  addStanceFootholds(only_right, s);
+  EXPECT_EQ(only_right.regions.size(), 1u);
+}
+
 TEST(Navigation, GoalIsBeyondFarthestRegionAlongHeading) {
   Stance s;
   s.left = foot(Side::Left, 0, 0.3);
@@ -547,4 +576,52 @@ TEST(WalkingLoop, ADeadEndThatStaysClosedStillHaltsAfterTheBackOffs) {
   c = AutonomyConfig{};
   c.max_vantage_backoffs = -1;
   test::expectConfigErrorNaming(c, "max_vantage_backoffs");
+}
+
+TEST(WalkingLoop, AFailedPlanIsRetriedWithTheStanceFootholds) {
+  // The map under the feet is gone (no region holds them) and nothing else is within a step:
+  // this planner fails unless a region holds the swing foot where it is, and then steps in place.
+  auto plan = [](const PlanRequest& req) {
+    PlanOutcome out;
+    const Footstep& f = req.stance.foot(req.first_swing);
+    for (const auto& r : req.regions->regions)
+      if (r.containsFoot(f.position.x(), f.position.y(), f.yaw_rad)) {
+        Footstep again = f;
+        again.region_id = r.id;
+        out.plan.steps.push_back(again);
+        out.ok = true;
+        out.status = "optimal";
+        return out;
+      }
+    out.status = "infeasible: no region is within one step";
+    return out;
+  };
+  LoopStages s = stages();
+  s.segment = [](const Heightmap&) {
+    RegionSet far;
+    far.regions.push_back(boxRegion(0, 1.5, 3.0, -0.4, 0.4, 0.0));
+    return far;
+  };
+  s.plan = plan;
+  WalkOptions o = fastOptions();
+  o.autonomy.max_steps = 100;
+  o.autonomy.max_steps_without_progress = 8;
+  o.autonomy.vantage_after_steps = 0;
+  {
+    ExactRobot robot;
+    FakePerception perception;
+    const WalkResult r = runWalkingLoop(robot, perception, s, o);
+    EXPECT_EQ(r.steps.size(), 8u) << "marks time on its footholds until the dead-end limit: " << r.halt_reason;
+    int retried = 0;
+    for (const auto& ev : r.replans) retried += ev.used_footholds && ev.accepted;
+    EXPECT_GE(retried, 7);
+  }
+  {
+    o.autonomy.stance_footholds = false;
+    ExactRobot robot;
+    FakePerception perception;
+    const WalkResult r = runWalkingLoop(robot, perception, s, o);
+    EXPECT_TRUE(r.steps.empty());
+    EXPECT_NE(r.halt_reason.find("consecutive plans failed"), std::string::npos) << r.halt_reason;
+  }
 }

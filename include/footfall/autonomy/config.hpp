@@ -30,6 +30,11 @@ struct AutonomyConfig {
   /// without progress the robot backs away by vantage_backoff_m (a plan towards a goal behind the
   /// stance, still only on regions) so that the camera sees that ground from farther away, then
   /// walks on; at most max_vantage_backoffs times per dead end. 0 disables.
+  /// When a plan fails on the regions, the planner is asked once more with a foothold region at
+  /// each foot of the (predicted) stance (addStanceFootholds): a gap in the map under the feet
+  /// then no longer leaves it without a first step, and the robot marks time (and backs away,
+  /// below) instead of halting. Not used otherwise: a foothold repeats a placement, good or bad.
+  bool stance_footholds = true;
   int vantage_after_steps = 6;
   double vantage_backoff_m = 0.35;
   int max_vantage_backoffs = 2;

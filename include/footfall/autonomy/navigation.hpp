@@ -31,6 +31,14 @@ bool regionsAhead(const RegionSet& regions, const Stance& stance, double heading
 RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, double heading_rad, double reach_m,
                              double yaw_window_rad);
 
+/// Appends, for each foot of `stance`, a foothold region: the foot's own pose (within
+/// `half_size_m` in x and y and `half_yaw_rad` in yaw) on the plane through it along its normal,
+/// with ids after the largest in `regions`. Where a foot stands (or a validated step put it) it is
+/// supported, even when the map under it has gone (the legs hide it, a region shrank): the
+/// planner can then always put a foot back where it was instead of finding no region within one
+/// step, and the robot marks time or backs away rather than halting.
+void addStanceFootholds(RegionSet& regions, const Stance& stance, double half_size_m = 0.002, double half_yaw_rad = 0.02);
+
 /// The axis-aligned bounding box of the window from `behind_m` behind to `ahead_m` ahead of the
 /// stance midpoint along the heading, `half_width_m` to either side: the part of the map one
 /// replanning reads.

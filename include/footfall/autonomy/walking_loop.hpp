@@ -42,6 +42,8 @@ struct ReplanEvent {
   bool waiting_for_terrain = false;
   /// Planned towards a vantage point behind the stance (backing away from a dead end).
   bool vantage = false;
+  /// The plan failed on the regions alone and was asked again with the stance footholds.
+  bool used_footholds = false;
   double latency_ms = 0.0;      ///< wall time from liftoff to validated plan
   std::map<std::string, double> stage_ms;  ///< segment, plan, validate (wall ms)
 };
