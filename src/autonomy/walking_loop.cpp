@@ -388,32 +388,34 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         break;
       }
       const double progress = progressOf(robot.stanceEstimate());
-      if (vantage_goal) {
-        // Backed far enough (or long enough): walk on from the new view point. The dead end's
-        // progress still has to be beaten, within a fresh allowance of steps.
-        const bool there = (robot.stanceEstimate().midpoint().head<2>() - vantage_goal->head<2>()).norm() < cfg.goal_tolerance_m;
-        if (there || ++vantage_steps >= 2 * cfg.vantage_after_steps) {
-          vantage_goal.reset();
-          steps_without_progress = 0;
-        }
-      } else if (progress > best_progress + cfg.min_progress_m) {
+      if (progress > best_progress + cfg.min_progress_m) {
         best_progress = progress;
         steps_without_progress = 0;
         backoffs_here = 0;
-      } else if (cfg.vantage_after_steps > 0 && backoffs_here < cfg.max_vantage_backoffs &&
-                 steps_without_progress + 1 >= cfg.vantage_after_steps * (backoffs_here + 1)) {
-        const Eigen::Vector2d back = robot.stanceEstimate().midpoint().head<2>() - cfg.vantage_backoff_m * heading_dir;
-        vantage_goal = Eigen::Vector3d(back.x(), back.y(), cfg.heading_rad);
-        vantage_steps = 0;
-        ++backoffs_here;
-        ++result.vantage_backoffs;
+        vantage_goal.reset();
+      } else {
+        // One allowance of steps per dead end, back-offs included: marking time lets the state
+        // estimate drift under the feet.
         ++steps_without_progress;
-        log().info("no progress in {} steps: backing away {:.2f} m to look at the ground ahead again", steps_without_progress,
-                   cfg.vantage_backoff_m);
-      } else if (++steps_without_progress >= cfg.max_steps_without_progress && cfg.max_steps_without_progress > 0) {
-        result.halt_reason = fmt::format("stuck: {} steps without {:.2f} m of progress (stepping in place at a dead end)",
-                                         steps_without_progress, cfg.min_progress_m);
-        break;
+        if (vantage_goal) {
+          // Backed far enough (or long enough): walk on from the new view point.
+          const bool there = (robot.stanceEstimate().midpoint().head<2>() - vantage_goal->head<2>()).norm() < cfg.goal_tolerance_m;
+          if (there || ++vantage_steps >= 2 * cfg.vantage_after_steps) vantage_goal.reset();
+        } else if (cfg.vantage_after_steps > 0 && backoffs_here < cfg.max_vantage_backoffs &&
+                   steps_without_progress >= cfg.vantage_after_steps * (backoffs_here + 1)) {
+          const Eigen::Vector2d back = robot.stanceEstimate().midpoint().head<2>() - cfg.vantage_backoff_m * heading_dir;
+          vantage_goal = Eigen::Vector3d(back.x(), back.y(), cfg.heading_rad);
+          vantage_steps = 0;
+          ++backoffs_here;
+          ++result.vantage_backoffs;
+          log().info("no progress in {} steps: backing away {:.2f} m to look at the ground ahead again", steps_without_progress,
+                     cfg.vantage_backoff_m);
+        }
+        if (cfg.max_steps_without_progress > 0 && steps_without_progress >= cfg.max_steps_without_progress) {
+          result.halt_reason = fmt::format("stuck: {} steps without {:.2f} m of progress (stepping in place at a dead end)",
+                                           steps_without_progress, cfg.min_progress_m);
+          break;
+        }
       }
     }
     for (auto& f : late_plans) f.wait();

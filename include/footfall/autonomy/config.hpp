@@ -25,19 +25,22 @@ struct AutonomyConfig {
   /// Atlas gait) for a LIDAR map to fill in while the robot marks time. 0 disables.
   int max_steps_without_progress = 25;
   double min_progress_m = 0.10;
-  /// A dead end is often ground the robot cannot see from where it stands: below the camera's
-  /// field of view or behind its own legs, right ahead of the toes. After this many executed steps
-  /// without progress the robot backs away by vantage_backoff_m (a plan towards a goal behind the
-  /// stance, still only on regions) so that the camera sees that ground from farther away, then
-  /// walks on; at most max_vantage_backoffs times per dead end. 0 disables.
   /// When a plan fails on the regions, the planner is asked once more with a foothold region at
   /// each foot of the (predicted) stance (addStanceFootholds): a gap in the map under the feet
   /// then no longer leaves it without a first step, and the robot marks time (and backs away,
   /// below) instead of halting. Not used otherwise: a foothold repeats a placement, good or bad.
   bool stance_footholds = true;
+  /// A dead end is often ground the robot cannot see from where it stands: below the camera's
+  /// field of view or behind its own legs, right ahead of the toes. After this many executed steps
+  /// without progress the robot backs away by vantage_backoff_m (a plan towards a goal behind the
+  /// stance, still only on regions) so that the camera sees that ground from farther away, then
+  /// walks on; at most max_vantage_backoffs times per dead end, all within the one
+  /// max_steps_without_progress allowance (marking time lets the state estimate drift under the
+  /// feet: on uneven-gaps, two back-offs with a fresh allowance after each put 12 steps more than
+  /// 2 cm off the true height at the last row). 0 disables.
   int vantage_after_steps = 6;
   double vantage_backoff_m = 0.35;
-  int max_vantage_backoffs = 2;
+  int max_vantage_backoffs = 1;
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
   /// The robot's own legs hide the ground around its feet from the head camera. At the start
   /// nothing has been seen there yet, so the perception pipelines take the unobserved cells within
