@@ -200,6 +200,8 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
     r.stage_ms = ev.stage_ms;
     r.accepted = ev.accepted;
     r.late = ev.late;
+    r.vantage = ev.vantage;
+    r.used_footholds = ev.used_footholds;
     r.T_world_camera = robot.cameraAt(ev.time_s).T_estimate_camera;
     rec.replans.push_back(std::move(r));
   }

@@ -222,6 +222,8 @@ Json replanToJson(const ReplanRecord& r) {
           {"stage_ms", stages},
           {"accepted", r.accepted},
           {"late", r.late},
+          {"vantage", r.vantage},
+          {"used_footholds", r.used_footholds},
           {"T_world_camera", r.T_world_camera ? toJson(*r.T_world_camera) : Json(nullptr)}};
 }
 
@@ -268,6 +270,8 @@ ReplanRecord replanFromJson(const Json& j, const std::string& source) {
   }
   r.accepted = booleanOr(j, "accepted", false, source);
   r.late = booleanOr(j, "late", false, source);
+  r.vantage = booleanOr(j, "vantage", false, source);
+  r.used_footholds = booleanOr(j, "used_footholds", false, source);
   if (j.contains("T_world_camera") && !j["T_world_camera"].is_null())
     r.T_world_camera = poseFromJson(j["T_world_camera"], source + ".T_world_camera");
   return r;

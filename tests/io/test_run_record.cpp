@@ -84,7 +84,12 @@ TEST(RunRecord, RoundTripKeepsEveryPart) {
     EXPECT_TRUE(a.T_world_camera->isApprox(*b.T_world_camera, 1e-9));
     ASSERT_TRUE(a.goal.has_value());
     EXPECT_TRUE(a.accepted);
+    EXPECT_EQ(a.vantage, b.vantage);
+    EXPECT_EQ(a.used_footholds, b.used_footholds);
   }
+  EXPECT_TRUE(back.replans[1].vantage);
+  EXPECT_TRUE(back.replans[2].used_footholds);
+  EXPECT_FALSE(back.replans[0].vantage || back.replans[0].used_footholds);
 
   ASSERT_EQ(back.steps.size(), rec.steps.size());
   EXPECT_FALSE(back.steps[5].safety.safe);

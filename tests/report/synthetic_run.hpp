@@ -139,6 +139,8 @@ inline io::RunRecord syntheticRun(double resolution_m = 0.02) {
     r.latency_ms = 20.0 + 7.0 * p;
     r.stage_ms = {{"segmentation", 8.0 + p}, {"planning", 12.0 + 3.0 * p}};
     r.accepted = true;
+    r.vantage = p == 1;
+    r.used_footholds = p == 2;
     r.T_world_camera = Eigen::Isometry3d::Identity();
     // OpenCV camera axes: x right, y down, z forward; looking along +x, pitched 0.9 rad down.
     const double a = 0.9;

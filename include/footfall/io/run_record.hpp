@@ -89,6 +89,8 @@ struct ReplanRecord {
   std::map<std::string, double> stage_ms;  ///< e.g. "segmentation", "planning"
   bool accepted = false;                   ///< valid and in time: it replaced the queue
   bool late = false;                       ///< finished after the swing foot landed
+  bool vantage = false;                    ///< planned towards a point behind (backing away from a dead end)
+  bool used_footholds = false;             ///< the plan failed on the regions and was retried with stance footholds
   std::optional<Eigen::Isometry3d> T_world_camera;  ///< camera pose at the snapshot
 };
 
