@@ -178,6 +178,9 @@ std::shared_ptr<const Heightmap> Perception::snapshotWindow(const MapWindow& win
 }
 
 void addStanceFootholds(RegionSet& regions, const Stance& stance, double half_size_m, double half_yaw_rad) {
+  if (!(half_size_m > 0) || !(half_yaw_rad >= 0) || !std::isfinite(half_size_m) || !std::isfinite(half_yaw_rad))
+    fail(ErrorCategory::Input, "stance footholds: half size must be positive and half yaw non-negative, got {} m, {} rad", half_size_m,
+         half_yaw_rad);
   int next_id = 0;
   for (const auto& r : regions.regions) next_id = std::max(next_id, r.id + 1);
   for (const Footstep* f : {&stance.left, &stance.right}) {
@@ -186,10 +189,7 @@ void addStanceFootholds(RegionSet& regions, const Stance& stance, double half_si
     r.id = next_id++;
     r.plane = Plane::fromPointNormal(f->position, f->normal.normalized());
     const double x = f->position.x(), y = f->position.y();
-    r.polygon = ConvexPolygon2::fromVertices({{x - half_size_m, y - half_size_m},
-                                              {x + half_size_m, y - half_size_m},
-                                              {x + half_size_m, y + half_size_m},
-                                              {x - half_size_m, y + half_size_m}});
+    r.polygon = ConvexPolygon2::rectangle(2 * half_size_m, 2 * half_size_m, Eigen::Vector2d(x, y));
     r.yaw_min_rad = f->yaw_rad - half_yaw_rad;
     r.yaw_max_rad = f->yaw_rad + half_yaw_rad;
     r.A.resize(6, 3);

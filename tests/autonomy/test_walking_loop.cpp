@@ -186,6 +186,12 @@ TEST(Navigation, StanceFootholdsHoldExactlyTheFeet) {
   RegionSet only_right;
   addStanceFootholds(only_right, s);
   EXPECT_EQ(only_right.regions.size(), 1u);
+  // Bad sizes are input errors, and nothing is appended.
+  RegionSet untouched;
+  EXPECT_THROW(addStanceFootholds(untouched, s, 0.0), Error);
+  EXPECT_THROW(addStanceFootholds(untouched, s, 0.002, -0.1), Error);
+  EXPECT_THROW(addStanceFootholds(untouched, s, std::nan(""), 0.02), Error);
+  EXPECT_TRUE(untouched.regions.empty());
 }
 
 TEST(Navigation, GoalIsBeyondFarthestRegionAlongHeading) {

@@ -36,7 +36,9 @@ RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, dou
 /// with ids after the largest in `regions`. Where a foot stands (or a validated step put it) it is
 /// supported, even when the map under it has gone (the legs hide it, a region shrank): the
 /// planner can then always put a foot back where it was instead of finding no region within one
-/// step, and the robot marks time or backs away rather than halting.
+/// step, and the robot marks time or backs away rather than halting. Feet with a non-finite pose
+/// or a normal not pointing up are skipped; a non-positive half size or a negative half yaw is
+/// an Error(Input).
 void addStanceFootholds(RegionSet& regions, const Stance& stance, double half_size_m = 0.002, double half_yaw_rad = 0.02);
 
 /// The axis-aligned bounding box of the window from `behind_m` behind to `ahead_m` ahead of the
