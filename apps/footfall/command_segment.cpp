@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
+#include "footfall/autonomy/navigation.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/json.hpp"
 #include "footfall/core/log.hpp"
@@ -88,6 +89,7 @@ void registerSegment(CLI::App& app, Context& context) {
   struct Args {
     ConfigSources sources;
     std::string heightmap, out, overlay, shape = "inner";
+    std::vector<double> window;
   };
   auto a = std::make_shared<Args>();
   a->sources.robot = "atlas";
@@ -97,13 +99,24 @@ void registerSegment(CLI::App& app, Context& context) {
   cmd->add_option("--overlay", a->overlay, "also draw the segments and regions over the heightmap (PNG)");
   cmd->add_option("--shape", a->shape, "inner: convex regions inside each segment; hull: the paper's convex hull (baseline)")
       ->check(CLI::IsMember({"inner", "hull"}));
+  cmd->add_option("--window", a->window,
+                  "segment only the cells inside xmin,ymin,xmax,ymax of the map frame (as a walk's replanning reads it)")
+      ->delimiter(',')
+      ->expected(4);
   addConfigOptions(*cmd, a->sources);
   cmd->callback([&context, a] {
     context.action = [a] {
       const Config cfg = loadConfig(a->sources);
       refuseToOverwriteInput(a->out, a->heightmap, "--out");
       if (!a->overlay.empty()) refuseToOverwriteInput(a->overlay, a->heightmap, "--overlay");
-      const Heightmap map = io::readHeightmap(a->heightmap);
+      Heightmap map = io::readHeightmap(a->heightmap);
+      if (!a->window.empty()) {
+        const auto& w = a->window;
+        for (double v : w)
+          if (!std::isfinite(v)) fail(ErrorCategory::Input, "--window: values must be finite");
+        if (!(w[2] > w[0] && w[3] > w[1])) fail(ErrorCategory::Input, "--window needs xmin < xmax and ymin < ymax");
+        map = autonomy::cropToWindow(map, autonomy::MapWindow{{w[0], w[1]}, {w[2], w[3]}});
+      }
       const auto t0 = std::chrono::steady_clock::now();
       const auto seg = terrain::segmentTerrain(map, cfg.terrain, cfg.robot.foot,
                                                a->shape == "hull" ? terrain::RegionShape::ConvexHull : terrain::RegionShape::Inner);

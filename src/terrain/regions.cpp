@@ -424,7 +424,11 @@ std::vector<ConvexPolygon2> innerConvexRegions(const CellMask& mask, const Inner
         best_total = (s.r1 - s.r0 + 1) * (s.c1 - s.c0 + 1);
       }
     }
-    if (best < 0 || best_new < opt.min_new_coverage * best_total) break;
+    // A further region must add a good part of its own area, or a useful patch on its own: on a
+    // large floor the maximal rectangle that reaches a strip the first one left out (along a
+    // block's foot, say) is mostly overlap, yet that strip is where the next step lands.
+    const double fresh_m2 = best_new * res * res;
+    if (best < 0 || (best_new < opt.min_new_coverage * best_total && fresh_m2 < opt.min_new_area_m2)) break;
     const Rect& rc = candidates[static_cast<std::size_t>(best)];
     const Rect s = shrunk(rc);
     for (int r = s.r0; r <= s.r1; ++r)

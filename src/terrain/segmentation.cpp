@@ -343,6 +343,7 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
     InnerRegionOptions opt;
     opt.max_regions = config.max_regions_per_segment;
     opt.min_new_coverage = config.min_new_coverage;
+    opt.min_new_area_m2 = config.min_new_area_m2;
     const double dir = seg.dominant_direction_rad;
     opt.direction_rad = std::abs(std::remainder(dir, kPi / 2)) < 1e-9 ? 0.0 : dir;
     opt.foot_half_extents = Eigen::Vector2d::Zero();

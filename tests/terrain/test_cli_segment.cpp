@@ -40,6 +40,13 @@ TEST(Cli, SegmentWritesRegionsAndOverlay) {
                               "\" --shape hull --set terrain.min_region_area_m2=0.2");
   ASSERT_EQ(h.exit_code, 0) << h.err;
   EXPECT_TRUE(io::readRegions(dir / "hull.json").regions.empty()) << "both blocks are below the raised minimum area";
+  // --window segments only the cells inside it (here the first block alone)
+  const auto w = test::runCli("segment \"" + map.string() + "\" --out \"" + (dir / "window.json").string() + "\" --window 0,0,0.5,0.6");
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  const RegionSet windowed = io::readRegions(dir / "window.json");
+  ASSERT_EQ(windowed.regions.size(), 1u);
+  EXPECT_NEAR(windowed.regions[0].area_m2, 0.16, 1e-9);
+  for (const auto& v : windowed.regions[0].polygon.vertices()) EXPECT_LE(v.x(), 0.5 + 1e-9);
 }
 
 TEST(Cli, SegmentBadInputIsAClearError) {
@@ -55,6 +62,9 @@ TEST(Cli, SegmentBadInputIsAClearError) {
   r = test::runCli("segment \"" + map.string() + "\" --out \"" + map.string() + "\"");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("refusing"), std::string::npos) << r.err;
+  r = test::runCli("segment \"" + map.string() + "\" --out \"" + (dir / "r.json").string() + "\" --window 0.5,0,0.2,0.6");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--window"), std::string::npos) << r.err;
   r = test::runCli("segment \"" + map.string() + "\" --out \"" + (dir / "r.json").string() + "\" --set terrain.max_slope_deg=120");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("max_slope_deg"), std::string::npos) << r.err;

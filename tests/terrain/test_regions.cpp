@@ -145,3 +145,34 @@ TEST(InnerRegions, RotatedBlockRegionsStayInsideTheCells) {
   // and the inflation recovers most of the block (0.24 m^2 minus the staircase border)
   EXPECT_GT(regions[0].area(), 0.24 * 0.85);
 }
+
+// A large floor with a notch at one edge (a smear at a block's foot): the region that reaches the
+// strip beside the notch is mostly overlap with the first one, yet that strip is where the step
+// down lands, so it is kept for the new area it adds.
+TEST(InnerRegions, StripBesideANotchOfALargeFloorIsCovered) {
+  const GridGeometry g = GridGeometry::covering(-0.1, 2.1, -0.1, 2.1, 0.01);
+  auto onFloor = [](double x, double y) {
+    const bool notch = x < 0.2 && y > 0.9 && y < 1.1;
+    return x > 0 && x < 2 && y > 0 && y < 2 && !notch;
+  };
+  const CellMask mask = maskOf(g, onFloor);
+  InnerRegionOptions opt;
+  opt.foot_half_extents = sweptFootExtents(kFoot, 0.0, -kPi / 8, kPi / 8);
+  const double ex = opt.foot_half_extents.x();
+  auto coveredNearTheEdge = [&](const std::vector<ConvexPolygon2>& regions) {
+    for (const auto& p : regions)
+      if (footInside(p, ex + 0.02, 1.5, kPi / 8) && footInside(p, ex + 0.02, 1.5, -kPi / 8)) return true;
+    return false;
+  };
+  const auto regions = innerConvexRegions(mask, opt);
+  EXPECT_GE(regions.size(), 2u);
+  EXPECT_TRUE(coveredNearTheEdge(regions)) << "no region holds a foot between the edge and the notch's side";
+  const ConvexPolygon2 notch = ConvexPolygon2::fromVertices({{0.0, 0.9}, {0.2, 0.9}, {0.2, 1.1}, {0.0, 1.1}});
+  for (const auto& p : regions) EXPECT_LT(p.intersection(notch).area(), 1e-9) << "a region covers the notch";
+
+  // By the fraction alone (the old rule) that strip was left out.
+  opt.min_new_area_m2 = 1e3;
+  const auto fraction_only = innerConvexRegions(mask, opt);
+  EXPECT_FALSE(coveredNearTheEdge(fraction_only));
+  EXPECT_LT(fraction_only.size(), regions.size());
+}

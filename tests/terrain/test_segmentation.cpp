@@ -235,6 +235,9 @@ TEST(Segmentation, BadInputGivesEmptyRegionsOrAClearError) {
   TerrainConfig merge;
   merge.merge_normal_difference_deg = -1.0;
   expectConfigError(merge, "merge_normal_difference_deg");
+  TerrainConfig cover;
+  cover.min_new_area_m2 = 0.0;
+  expectConfigError(cover, "min_new_area_m2");
 }
 
 TEST(Segmentation, RotatedBlockGetsItsOwnYawInterval) {
