@@ -19,7 +19,7 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("max_steps_without_progress", max_steps_without_progress, "executed steps without min_progress_m of progress before giving up (0: never)");
   v.field("min_progress_m", min_progress_m, "progress along the heading (or towards a user goal) that counts");
   v.field("stance_footholds", stance_footholds, "when a plan fails, plan again with a foothold region at each stance foot");
-  v.field("vantage_after_steps", vantage_after_steps, "steps without progress before backing away to look again (0: never)");
+  v.field("vantage_after_steps", vantage_after_steps, "steps without progress (or failed plans while standing) before backing away to look again (0: never)");
   v.field("vantage_backoff_m", vantage_backoff_m, "how far to back away from a dead end");
   v.field("max_vantage_backoffs", max_vantage_backoffs, "back-offs per dead end");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");

@@ -256,6 +256,16 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
   // back-offs since the last progress.
   std::optional<Eigen::Vector3d> vantage_goal;
   int vantage_steps = 0, backoffs_here = 0;
+  // The goal becomes a point behind the stance until the robot is there (or has tried for a
+  // while); plans still stand only on regions.
+  auto backAway = [&](const std::string& why) {
+    const Eigen::Vector2d back = robot.stanceEstimate().midpoint().head<2>() - cfg.vantage_backoff_m * heading_dir;
+    vantage_goal = Eigen::Vector3d(back.x(), back.y(), cfg.heading_rad);
+    vantage_steps = 0;
+    ++backoffs_here;
+    ++result.vantage_backoffs;
+    log().info("{}: backing away {:.2f} m to look at the ground ahead again", why, cfg.vantage_backoff_m);
+  };
 
   auto accept = [&](ReplanEvent& ev) {
     if (ev.end_of_course) end_of_course = true;
@@ -296,6 +306,14 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         if (!result.steps.empty() && !stopped) {
           ++result.stops;
           stopped = true;
+        }
+        if (failures_standing >= cfg.max_consecutive_failed_plans && !vantage_goal && !result.steps.empty() &&
+            cfg.vantage_after_steps > 0 && backoffs_here < cfg.max_vantage_backoffs) {
+          // Nothing ahead is within reach from here, and the ground right past the toes is
+          // below the camera's view or behind the legs: back away and look again before
+          // giving up (the back-off gets its own tries).
+          backAway(fmt::format("{} plans failed while standing", failures_standing));
+          failures_standing = 0;
         }
         if (failures_standing >= cfg.max_consecutive_failed_plans) {
           result.halt_reason = fmt::format("stuck: {} consecutive plans failed while standing (last: {})", failures_standing,
@@ -403,13 +421,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
           if (there || ++vantage_steps >= 2 * cfg.vantage_after_steps) vantage_goal.reset();
         } else if (cfg.vantage_after_steps > 0 && backoffs_here < cfg.max_vantage_backoffs &&
                    steps_without_progress >= cfg.vantage_after_steps * (backoffs_here + 1)) {
-          const Eigen::Vector2d back = robot.stanceEstimate().midpoint().head<2>() - cfg.vantage_backoff_m * heading_dir;
-          vantage_goal = Eigen::Vector3d(back.x(), back.y(), cfg.heading_rad);
-          vantage_steps = 0;
-          ++backoffs_here;
-          ++result.vantage_backoffs;
-          log().info("no progress in {} steps: backing away {:.2f} m to look at the ground ahead again", steps_without_progress,
-                     cfg.vantage_backoff_m);
+          backAway(fmt::format("no progress in {} steps", steps_without_progress));
         }
         if (cfg.max_steps_without_progress > 0 && steps_without_progress >= cfg.max_steps_without_progress) {
           result.halt_reason = fmt::format("stuck: {} steps without {:.2f} m of progress (stepping in place at a dead end)",

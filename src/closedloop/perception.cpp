@@ -199,8 +199,24 @@ StereoPerception::StereoPerception(const sim::World& world, const SimRobot& robo
       profiler_(profiler),
       renderer_(world, config.sim),
       matcher_(stereo::makeMatcher(config.stereo)),
-      volume_(config.fusion),
-      start_stance_(robot.stanceEstimate()) {}
+      pipeline_(config.fusion),
+      start_stance_(robot.stanceEstimate()) {
+  // Vertically the window is centred on the soles (the head camera is camera_height_m above
+  // them), not at a fixed offset from the camera: its height then spans the ground from half a
+  // window below the stance (steps down, seen from a landing or a block top) to half a window
+  // above it. Centred 0.8 m below the camera, a floor 15 cm below the feet lay on the window's
+  // bottom face and was never mapped.
+  const double ahead_m = config.fusion.window_ahead_m, soles_below_m = config.sim.robot_model.camera_height_m;
+  pipeline_.setWindowTarget([ahead_m, soles_below_m](const Eigen::Isometry3d& T_world_camera) {
+    const Eigen::Vector3d position = T_world_camera.translation();
+    const Eigen::Vector3d axis = T_world_camera.linear().col(2);
+    Eigen::Vector3d ahead(axis.x(), axis.y(), 0.0);
+    if (ahead.norm() < 1e-6) ahead = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d target = position + ahead_m * ahead.normalized();
+    target.z() = position.z() - soles_below_m;
+    return target;
+  });
+}
 
 StereoPerception::~StereoPerception() = default;
 
@@ -243,36 +259,33 @@ void StereoPerception::processFrame(int k, double tk) {
       depth.valid.setTo(0, depth.depth_m != depth.depth_m);
     }
   }
-  valid_pixels_ += depth.validCount();
-  total_pixels_ += static_cast<std::int64_t>(depth.width()) * depth.height();
+  {
+    std::lock_guard lock(mutex_);
+    valid_pixels_ += depth.validCount();
+    total_pixels_ += static_cast<std::int64_t>(depth.width()) * depth.height();
+  }
 
   fusion::FusionFrame frame;
   frame.camera = rig.left;
   frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
   frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
+  if (config_.fusion.tracking.mode != "kinematic" && config_.fusion.tracking.photometric_weight > 0) {
+    pair.left.convertTo(intensity_, CV_32F, 1.0 / 255.0);
+    frame.intensity = {intensity_.ptr<float>(), intensity_.cols, intensity_.rows, static_cast<std::ptrdiff_t>(intensity_.step1())};
+  }
   frame.timestamp_s = tk;
   frame.T_world_camera_prior = cam.T_estimate_camera;
 
-  // Without visual tracking the camera is placed at the state estimate, so the tracking frame
-  // C:W coincides with H:W and Eq. 1 is the identity.
-  const Eigen::Isometry3d T_CW_cam = cam.T_estimate_camera;
+  // The camera is tracked against the model with the state estimator's motion as prior (mode
+  // fused; kinematic places it at the state estimate). The map stays in the tracking frame C:W
+  // and snapshots reach the planner in H:W through Eq. 1, so terrain fused several steps ago
+  // is placed by where the camera now sees it, not by the estimate of back then (which has
+  // drifted since: about 1 cm per step).
   ScopedTimer timer(profiler_, "fusion");
+  const fusion::FrameResult result = pipeline_.process(frame);
   std::lock_guard lock(mutex_);
-  const Eigen::Vector3d position = T_CW_cam.translation();
-  const Eigen::Vector3d axis = T_CW_cam.linear().col(2);
-  Eigen::Vector3d ahead(axis.x(), axis.y(), 0.0);
-  if (ahead.norm() < 1e-6) ahead = Eigen::Vector3d::UnitX();
-  // Vertically the window is centred on the soles (the head camera is camera_height_m above
-  // them), not at a fixed offset from the camera: its height then spans the ground from half a
-  // window below the stance (steps down, seen from a landing or a block top) to half a window
-  // above it. Centred 0.8 m below the camera, a floor 15 cm below the feet lay on the window's
-  // bottom face and was never mapped.
-  Eigen::Vector3d target = position + config_.fusion.window_ahead_m * ahead.normalized();
-  target.z() = position.z() - config_.sim.robot_model.camera_height_m;
-  if (!has_frame_ || (target - volume_.centre()).norm() > config_.fusion.window_recenter_m) volume_.centreOn(target);
-  volume_.integrate(frame, T_CW_cam);
-  T_HW_CW_ = fusion::humanoidFromTracking(cam.T_estimate_camera, T_CW_cam);
-  has_frame_ = true;
+  if (result.tracking.status == fusion::TrackingStatus::Tracked) ++tracked_frames_;
+  if (result.tracking.status == fusion::TrackingStatus::Fallback) ++fallback_frames_;
 }
 
 void StereoPerception::advanceTo(double t_s) {
@@ -292,30 +305,37 @@ double StereoPerception::currentTime() const {
 }
 
 std::shared_ptr<const Heightmap> StereoPerception::snapshot() {
-  std::lock_guard lock(mutex_);
-  if (!has_frame_) return nullptr;
+  if (!pipeline_.hasMap()) return nullptr;
   return build(std::nullopt);
 }
 
 std::shared_ptr<const Heightmap> StereoPerception::snapshotWindow(const autonomy::MapWindow& window) {
-  std::lock_guard lock(mutex_);
-  if (!has_frame_) return nullptr;
+  if (!pipeline_.hasMap()) return nullptr;
   // The window's cells on the lattice of the whole-window map, so that both agree cell for cell.
-  const GridGeometry full = fusion::heightmapFootprint(volume_, T_HW_CW_, config_.fusion.heightmap_resolution_m);
+  const GridGeometry full = pipeline_.heightmapFootprint(config_.fusion.heightmap_resolution_m);
   return build(windowCells(full, window));
 }
 
 std::shared_ptr<const Heightmap> StereoPerception::build(const std::optional<GridGeometry>& cells) {
-  auto options = fusion::HeightmapExtractionOptions::fromConfig(config_.fusion);
-  options.geometry = cells;
-  auto map = std::make_shared<Heightmap>(extractor_.extract(volume_, T_HW_CW_, options));
+  auto map = std::make_shared<Heightmap>(pipeline_.heightmap(cells));
   // The prior's sigma: the foot's sole plane is known to about the fused map's own accuracy.
   fillStartGround(*map, start_stance_, config_.autonomy.start_ground_prior_radius_m, config_.fusion.min_observations, 0.005);
   return map;
 }
 
 double StereoPerception::validDepthFraction() const {
+  std::lock_guard lock(mutex_);
   return total_pixels_ == 0 ? 0.0 : static_cast<double>(valid_pixels_) / static_cast<double>(total_pixels_);
+}
+
+int StereoPerception::trackedFrames() const {
+  std::lock_guard lock(mutex_);
+  return tracked_frames_;
+}
+
+int StereoPerception::fallbackFrames() const {
+  std::lock_guard lock(mutex_);
+  return fallback_frames_;
 }
 
 }  // namespace footfall::closedloop

@@ -158,7 +158,11 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   m.extra["fell"] = w.fell;
   m.extra["rejected_plans"] = w.rejected_plans;
   m.extra["vantage_backoffs"] = w.vantage_backoffs;
-  if (auto* stereo = dynamic_cast<StereoPerception*>(perception.get())) m.extra["valid_depth_fraction"] = stereo->validDepthFraction();
+  if (auto* stereo = dynamic_cast<StereoPerception*>(perception.get())) {
+    m.extra["valid_depth_fraction"] = stereo->validDepthFraction();
+    m.extra["tracked_frames"] = stereo->trackedFrames();
+    m.extra["tracking_fallback_frames"] = stereo->fallbackFrames();
+  }
 
   // Replannings and the steps they produced.
   int last_accepted = -1;

@@ -19,8 +19,9 @@ void FusionPipeline::setInitialPose(const Eigen::Isometry3d& T_world_camera) {
 void FusionPipeline::followCamera(const Eigen::Isometry3d& T) {
   // Window centre: ahead of the camera along its optical axis (the terrain it looks at) and
   // offset vertically; moved in whole blocks so the ring buffer never copies voxels.
-  const Eigen::Vector3d target = T.translation() + config_.window_ahead_m * T.linear().col(2) +
-                                 Eigen::Vector3d(0, 0, config_.window_height_offset_m);
+  const Eigen::Vector3d target = window_target_ ? window_target_(T)
+                                                : Eigen::Vector3d(T.translation() + config_.window_ahead_m * T.linear().col(2) +
+                                                                  Eigen::Vector3d(0, 0, config_.window_height_offset_m));
   if (frames_ == 0 || (target - volume_.centre()).norm() > config_.window_recenter_m) volume_.centreOn(target);
 }
 
@@ -67,9 +68,10 @@ FrameResult FusionPipeline::process(const FusionFrame& frame) {
       log().debug("fusion: frame t={:.3f}: tracking fell back to the prediction ({})", frame.timestamp_s, result.tracking.failure);
   }
   T_world_camera_ = result.tracking.T_world_camera;
+  std::optional<Eigen::Isometry3d> T_HW_CW;
   if (frame.T_world_camera_prior) {
     last_prior_ = frame.T_world_camera_prior;
-    T_HW_CW_ = humanoidFromTracking(*frame.T_world_camera_prior, T_world_camera_);  // Eq. 1
+    T_HW_CW = humanoidFromTracking(*frame.T_world_camera_prior, T_world_camera_);  // Eq. 1
   }
 
   const int valid = frame.validDepthCount(config_.min_depth_m, config_.max_depth_m);
@@ -78,13 +80,17 @@ FrameResult FusionPipeline::process(const FusionFrame& frame) {
   } else if (valid < std::max(50, frame.camera.width * frame.camera.height / 200)) {
     result.skip_reason = fmt::format("only {} valid depth pixels", valid);
     log().warn("fusion: frame t={:.3f} skipped: {}", frame.timestamp_s, result.skip_reason);
-  } else {
-    {
+  }
+  {
+    // Eq. 1 and the volume change together, so a reader never pairs a new map with an old pose.
+    std::lock_guard lock(mutex_);
+    if (T_HW_CW) T_HW_CW_ = T_HW_CW;
+    if (result.skip_reason.empty()) {
       ScopedTimer timer(profiler_, "integrate");
       followCamera(T_world_camera_);
       result.integration = volume_.integrate(frame, T_world_camera_);
+      result.integrated = integrated_ = true;
     }
-    result.integrated = true;
   }
   if (mode != "kinematic") {
     ScopedTimer timer(profiler_, "raycast");
@@ -100,7 +106,23 @@ FrameResult FusionPipeline::process(const FusionFrame& frame) {
   return result;
 }
 
+bool FusionPipeline::hasMap() const {
+  std::lock_guard lock(mutex_);
+  return integrated_;
+}
+
+std::optional<Eigen::Isometry3d> FusionPipeline::humanoidFromTrackingFrame() const {
+  std::lock_guard lock(mutex_);
+  return T_HW_CW_;
+}
+
+GridGeometry FusionPipeline::heightmapFootprint(double resolution_m) const {
+  std::lock_guard lock(mutex_);
+  return fusion::heightmapFootprint(volume_, T_HW_CW_.value_or(Eigen::Isometry3d::Identity()), resolution_m);
+}
+
 Heightmap FusionPipeline::heightmap(const std::optional<GridGeometry>& geometry) {
+  std::lock_guard lock(mutex_);
   ScopedTimer timer(profiler_, "heightmap");
   HeightmapExtractionOptions opts = HeightmapExtractionOptions::fromConfig(config_);
   opts.geometry = geometry;
@@ -110,6 +132,7 @@ Heightmap FusionPipeline::heightmap(const std::optional<GridGeometry>& geometry)
 }
 
 Heightmap FusionPipeline::heightmapIn(const Eigen::Isometry3d& T_dst_CW, const GridGeometry& geometry, const std::string& frame) {
+  std::lock_guard lock(mutex_);
   ScopedTimer timer(profiler_, "heightmap");
   HeightmapExtractionOptions opts = HeightmapExtractionOptions::fromConfig(config_);
   opts.geometry = geometry;

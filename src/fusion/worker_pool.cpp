@@ -20,6 +20,7 @@ void WorkerPool::run(void (*fn)(void*, int), void* ctx) {
     fn(ctx, 0);
     return;
   }
+  std::lock_guard serve_one(run_mutex_);
   {
     std::lock_guard lock(mutex_);
     fn_ = fn;

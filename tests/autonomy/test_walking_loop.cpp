@@ -584,6 +584,58 @@ TEST(WalkingLoop, ADeadEndThatStaysClosedStillHaltsAfterTheBackOffs) {
   test::expectConfigErrorNaming(c, "max_vantage_backoffs");
 }
 
+TEST(WalkingLoop, PlansThatFailWhileStandingBackAwayBeforeGivingUp) {
+  // Nothing past x = 1 can be planned until the stance has stood 0.2 m back from where the robot
+  // stopped (the ground past the toes comes into view); towards a goal behind, it steps back.
+  struct State {
+    double stopped_x = 1e9;
+    bool seen = false;
+  };
+  auto wallStages = [](const std::shared_ptr<State>& state) {
+    LoopStages s = stages();
+    s.plan = [state](const PlanRequest& req) {
+      const double mid_x = req.stance.midpoint().x();
+      if (state->stopped_x < 1e9 && mid_x <= state->stopped_x - 0.2) state->seen = true;
+      if (req.goal.x() < mid_x - 0.05) {
+        PlanOutcome out;
+        const Footstep& f = req.stance.foot(req.first_swing);
+        out.plan.steps.push_back(foot(req.first_swing, f.position.x() - 0.15, f.position.y()));
+        out.ok = true;
+        out.status = "optimal";
+        return out;
+      }
+      if (state->seen) return greedyPlan(req);
+      PlanRequest walled = req;
+      walled.goal.x() = std::min(req.goal.x(), 1.0);
+      PlanOutcome out = greedyPlan(walled);
+      if (!out.ok) state->stopped_x = std::min(state->stopped_x, mid_x);
+      return out;
+    };
+    return s;
+  };
+  WalkOptions o = fastOptions();
+  o.autonomy.max_steps = 100;
+  o.autonomy.vantage_backoff_m = 0.3;
+  auto state = std::make_shared<State>();
+  ExactRobot robot;
+  FakePerception perception;
+  const WalkResult r = runWalkingLoop(robot, perception, wallStages(state), o);
+  EXPECT_TRUE(r.reached_end) << r.halt_reason;
+  EXPECT_EQ(r.vantage_backoffs, 1);
+  EXPECT_TRUE(state->seen);
+  EXPECT_GT(robot.stanceEstimate().midpoint().x(), 2.5);
+
+  // Without backing away the same walk halts at the wall.
+  o.autonomy.vantage_after_steps = 0;
+  ExactRobot robot2;
+  FakePerception perception2;
+  const WalkResult r2 = runWalkingLoop(robot2, perception2, wallStages(std::make_shared<State>()), o);
+  EXPECT_FALSE(r2.reached_end);
+  EXPECT_EQ(r2.vantage_backoffs, 0);
+  EXPECT_NE(r2.halt_reason.find("failed while standing"), std::string::npos) << r2.halt_reason;
+  EXPECT_LT(robot2.stanceEstimate().midpoint().x(), 1.05);
+}
+
 TEST(WalkingLoop, AFailedPlanIsRetriedWithTheStanceFootholds) {
   // The map under the feet is gone (no region holds them) and nothing else is within a step:
   // this planner fails unless a region holds the swing foot where it is, and then steps in place.

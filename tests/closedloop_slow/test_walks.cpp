@@ -89,6 +89,10 @@ TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
   std::printf("stereo map vs ground truth: cells %zu, mean %.4f m, std %.4f m, p95 %.4f m\n", e.cells, e.mean_m, e.std_m,
               e.p95_abs_m);
   EXPECT_EQ(profiler.stats("perception_frame").count, 16u);
+  // The camera is tracked against the model (fusion.tracking.mode fused): every frame after the
+  // first has a model to track against.
+  EXPECT_GE(stereo.trackedFrames() + stereo.fallbackFrames(), 15);
+  EXPECT_GE(stereo.trackedFrames(), 12);
 
   // What a liftoff reads: the window's cells, identical to the same cells of the whole map.
   const autonomy::MapWindow window{{0.2, -0.6}, {1.9, 0.7}};

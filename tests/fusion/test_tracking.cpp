@@ -1,4 +1,6 @@
+#include <atomic>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -177,6 +179,63 @@ TEST(Pipeline, SkipsEmptyFramesAndPriorJumps) {
   EXPECT_EQ(pipe.volume().countObserved(), observed);
   // The heightmap is delivered in the humanoid frame (a prior was seen).
   EXPECT_EQ(pipe.heightmap().frame, "humanoid");
+}
+
+// The walking loop's use: frames processed on one thread while another takes heightmaps, and
+// the window centred by the caller's rule. The map must come out as a sequential run makes it.
+TEST(Pipeline, HeightmapsWhileProcessingAndACallerChosenWindow) {
+  const FusionConfig cfg = trackingConfig("fused");
+  const PinholeCamera cam = camera();
+  const SyntheticScene scene = blocksScene();
+  const int n = 12;
+  std::vector<std::vector<float>> depths;
+  for (int i = 0; i < n; ++i) depths.push_back(renderDepth(scene, cam, truePose(i)));
+  auto below = [](const Eigen::Isometry3d& T) { return Eigen::Vector3d(T.translation() + Eigen::Vector3d(0.5, 0.0, -1.0)); };
+  auto run = [&](FusionPipeline& pipe) {
+    for (int i = 0; i < n; ++i) {
+      FusionFrame f = test::makeFrame(cam, depths[static_cast<std::size_t>(i)]);
+      f.T_world_camera_prior = truePose(i);
+      pipe.process(f);
+    }
+  };
+  FusionPipeline sequential(cfg);
+  sequential.setWindowTarget(below);
+  EXPECT_FALSE(sequential.hasMap());
+  run(sequential);
+  ASSERT_TRUE(sequential.hasMap());
+  // Window centre: the target of the last move, within the recentring distance and a block.
+  const Eigen::Vector3d target = below(sequential.cameraPose());
+  EXPECT_LT((sequential.volume().centre() - target).norm(), cfg.window_recenter_m + 8 * cfg.voxel_size_m * std::sqrt(3.0));
+
+  FusionPipeline concurrent(cfg);
+  concurrent.setWindowTarget(below);
+  std::atomic<bool> done{false};
+  int reads = 0;
+  std::thread reader([&] {
+    while (!done.load()) {
+      if (!concurrent.hasMap()) continue;
+      const GridGeometry g = concurrent.heightmapFootprint(0.02);
+      const Heightmap map = concurrent.heightmap(g);
+      EXPECT_EQ(map.geometry.rows, g.rows);
+      ++reads;
+    }
+  });
+  run(concurrent);
+  done = true;
+  reader.join();
+  EXPECT_GT(reads, 0);
+  const Heightmap a = sequential.heightmap(), b = concurrent.heightmap();
+  ASSERT_EQ(a.geometry.rows, b.geometry.rows);
+  ASSERT_EQ(a.geometry.cols, b.geometry.cols);
+  int known = 0;
+  for (int r = 0; r < a.geometry.rows; ++r)
+    for (int c = 0; c < a.geometry.cols; ++c) {
+      ASSERT_EQ(std::isfinite(a.height(r, c)), std::isfinite(b.height(r, c)));
+      if (!std::isfinite(a.height(r, c))) continue;
+      ++known;
+      EXPECT_FLOAT_EQ(a.height(r, c), b.height(r, c));
+    }
+  EXPECT_GT(known, 1000);
 }
 
 }  // namespace

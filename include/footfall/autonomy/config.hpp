@@ -37,7 +37,8 @@ struct AutonomyConfig {
   /// walks on; at most max_vantage_backoffs times per dead end, all within the one
   /// max_steps_without_progress allowance (marking time lets the state estimate drift under the
   /// feet: on uneven-gaps, two back-offs with a fresh allowance after each put 12 steps more than
-  /// 2 cm off the true height at the last row). 0 disables.
+  /// 2 cm off the true height at the last row). The robot also backs away, once, when
+  /// max_consecutive_failed_plans plans fail while it stands after having walked. 0 disables both.
   int vantage_after_steps = 6;
   double vantage_backoff_m = 0.35;
   int max_vantage_backoffs = 1;

@@ -15,8 +15,7 @@
 #include "footfall/closedloop/sim_robot.hpp"
 #include "footfall/core/profiler.hpp"
 #include "footfall/footfall_config.hpp"
-#include "footfall/fusion/heightmap_extraction.hpp"
-#include "footfall/fusion/tsdf_volume.hpp"
+#include "footfall/fusion/pipeline.hpp"
 #include "footfall/sim/render.hpp"
 #include "footfall/stereo/matcher.hpp"
 
@@ -76,10 +75,14 @@ class StereoPerception : public autonomy::Perception {
 
   /// Fraction of pixels with a valid depth over all frames so far.
   double validDepthFraction() const;
+  /// Frames whose camera pose came from tracking against the model / fell back to the state
+  /// estimate's motion (both 0 with fusion.tracking.mode = kinematic).
+  int trackedFrames() const;
+  int fallbackFrames() const;
 
  private:
   void processFrame(int frame_index, double t_s);
-  /// Heightmap of the volume on `cells` (default: the whole window). Caller holds mutex_.
+  /// Heightmap of the volume on `cells` (default: the whole window).
   std::shared_ptr<const Heightmap> build(const std::optional<GridGeometry>& cells);
 
   const sim::World& world_;
@@ -88,15 +91,15 @@ class StereoPerception : public autonomy::Perception {
   Profiler& profiler_;
   sim::StereoRenderer renderer_;
   std::unique_ptr<stereo::Matcher> matcher_;
-  mutable std::mutex mutex_;  ///< guards the volume, the extractor and the latest pose
-  fusion::TsdfVolume volume_;
-  fusion::HeightmapExtractor extractor_;
-  Eigen::Isometry3d T_HW_CW_ = Eigen::Isometry3d::Identity();
+  mutable std::mutex mutex_;  ///< guards the clock and the counters (the pipeline guards its map)
+  /// Stereo depth -> camera tracking -> TSDF -> heightmap in H:W by Eq. 1.
+  fusion::FusionPipeline pipeline_;
+  cv::Mat intensity_;  ///< left image in [0, 1] for the photometric tracking term
   autonomy::Stance start_stance_;  ///< state-estimator frame, for the start ground prior
-  bool has_frame_ = false;
   int next_frame_ = 0;
   double time_s_ = -1.0;
   std::int64_t valid_pixels_ = 0, total_pixels_ = 0;
+  int tracked_frames_ = 0, fallback_frames_ = 0;
 };
 
 }  // namespace footfall::closedloop

@@ -20,7 +20,9 @@ class WorkerPool {
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
 
   /// Calls fn(ctx, worker) once on every worker (worker in [0, threads())), the calling thread
-  /// being worker 0, and returns when all have finished.
+  /// being worker 0, and returns when all have finished. Callers on several threads (the
+  /// perception thread's raycast, a planner's heightmap snapshot) are served one at a time;
+  /// fn must not call run() itself.
   void run(void (*fn)(void* ctx, int worker), void* ctx);
 
   /// Convenience: f(worker) on every worker; f is taken by reference, nothing is allocated.
@@ -33,6 +35,7 @@ class WorkerPool {
   void loop(int worker);
 
   std::vector<std::thread> workers_;
+  std::mutex run_mutex_;  ///< one run() at a time
   std::mutex mutex_;
   std::condition_variable start_cv_, done_cv_;
   void (*fn_)(void*, int) = nullptr;
