@@ -25,6 +25,12 @@ GridGeometry courseGrid(const sim::World& world, double resolution_m) {
 
 int frameAtOrBefore(double t_s, double rate_hz) { return static_cast<int>(std::floor(t_s * rate_hz + 1e-9)); }
 
+// The walk tracks the camera only when fusion.tracking.closed_loop asks for it.
+fusion::FusionConfig walkFusionConfig(fusion::FusionConfig config) {
+  if (!config.tracking.closed_loop) config.tracking.mode = "kinematic";
+  return config;
+}
+
 }  // namespace
 
 Heightmap transformHeightmap(const Heightmap& map, const Eigen::Isometry3d& T_dst_src, const GridGeometry& geometry) {
@@ -199,7 +205,7 @@ StereoPerception::StereoPerception(const sim::World& world, const SimRobot& robo
       profiler_(profiler),
       renderer_(world, config.sim),
       matcher_(stereo::makeMatcher(config.stereo)),
-      pipeline_(config.fusion),
+      pipeline_(walkFusionConfig(config.fusion)),
       start_stance_(robot.stanceEstimate()) {
   // Vertically the window is centred on the soles (the head camera is camera_height_m above
   // them), not at a fixed offset from the camera: its height then spans the ground from half a
@@ -269,15 +275,16 @@ void StereoPerception::processFrame(int k, double tk) {
   frame.camera = rig.left;
   frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
   frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
-  if (config_.fusion.tracking.mode != "kinematic" && config_.fusion.tracking.photometric_weight > 0) {
+  if (pipeline_.config().tracking.mode != "kinematic" && pipeline_.config().tracking.photometric_weight > 0) {
     pair.left.convertTo(intensity_, CV_32F, 1.0 / 255.0);
     frame.intensity = {intensity_.ptr<float>(), intensity_.cols, intensity_.rows, static_cast<std::ptrdiff_t>(intensity_.step1())};
   }
   frame.timestamp_s = tk;
   frame.T_world_camera_prior = cam.T_estimate_camera;
 
-  // The camera is tracked against the model with the state estimator's motion as prior (mode
-  // fused; kinematic places it at the state estimate). The map stays in the tracking frame C:W
+  // With fusion.tracking.closed_loop the camera is tracked against the model with the state
+  // estimator's motion as prior (mode fused); otherwise it is placed at the state estimate and
+  // Eq. 1 is the identity. The map stays in the tracking frame C:W
   // and snapshots reach the planner in H:W through Eq. 1, so terrain fused several steps ago
   // is placed by where the camera now sees it, not by the estimate of back then (which has
   // drifted since: about 1 cm per step).

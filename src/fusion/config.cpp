@@ -9,6 +9,7 @@ namespace footfall::fusion {
 void FusionTrackingConfig::visitFields(ConfigVisitor& v) {
   v.choice("mode", mode, {"visual", "kinematic", "fused"},
            "visual: ICP + photometric only; kinematic: state estimate only; fused: tracking with the state estimate as prior");
+  v.field("closed_loop", closed_loop, "footfall walk's stereo perception tracks the camera by `mode` too (off: at the state estimate)");
   v.field("pyramid_levels", pyramid_levels, "coarse-to-fine levels");
   v.field("iterations", iterations, "Gauss-Newton iterations per level, finest first");
   v.field("image_scale", image_scale, "finest tracking level resolution relative to the input");

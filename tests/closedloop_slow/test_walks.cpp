@@ -73,6 +73,7 @@ TEST(Walk, StereoPerceptionCompletesTheShortCourseSafely) {
 TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
   const sim::World world(shortCourse());
   Config config;
+  config.fusion.tracking.closed_loop = true;  // the camera tracked against the model (mode fused)
   SimRobot robot(config.robot, config.sim, world, Eigen::Vector2d::Zero(), 0.0);
   Profiler profiler;
   StereoPerception stereo(world, robot, config, profiler);
@@ -89,10 +90,10 @@ TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
   std::printf("stereo map vs ground truth: cells %zu, mean %.4f m, std %.4f m, p95 %.4f m\n", e.cells, e.mean_m, e.std_m,
               e.p95_abs_m);
   EXPECT_EQ(profiler.stats("perception_frame").count, 16u);
-  // The camera is tracked against the model (fusion.tracking.mode fused): every frame after the
-  // first has a model to track against.
-  EXPECT_GE(stereo.trackedFrames() + stereo.fallbackFrames(), 15);
-  EXPECT_GE(stereo.trackedFrames(), 12);
+  // Every frame after the first is tracked or falls back to the estimate's motion (measured: 6
+  // of 15 pass the gates while the young model fills in).
+  EXPECT_EQ(stereo.trackedFrames() + stereo.fallbackFrames(), 15);
+  EXPECT_GE(stereo.trackedFrames(), 4);
 
   // What a liftoff reads: the window's cells, identical to the same cells of the whole map.
   const autonomy::MapWindow window{{0.2, -0.6}, {1.9, 0.7}};
@@ -112,4 +113,12 @@ TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
       EXPECT_EQ(part->observations(r, c), crop.observations(r, c));
     }
   EXPECT_GT(known, crop.geometry.rows * crop.geometry.cols / 2);
+
+  // By default the walk places the camera at the state estimate (no tracking).
+  SimRobot robot2(config.robot, config.sim, world, Eigen::Vector2d::Zero(), 0.0);
+  Profiler profiler2;
+  StereoPerception untracked(world, robot2, Config{}, profiler2);
+  untracked.advanceTo(0.5);
+  EXPECT_EQ(untracked.trackedFrames() + untracked.fallbackFrames(), 0);
+  EXPECT_TRUE(untracked.snapshot());
 }

@@ -76,7 +76,7 @@ class StereoPerception : public autonomy::Perception {
   /// Fraction of pixels with a valid depth over all frames so far.
   double validDepthFraction() const;
   /// Frames whose camera pose came from tracking against the model / fell back to the state
-  /// estimate's motion (both 0 with fusion.tracking.mode = kinematic).
+  /// estimate's motion (both 0 unless fusion.tracking.closed_loop).
   int trackedFrames() const;
   int fallbackFrames() const;
 

@@ -11,6 +11,12 @@ namespace footfall::fusion {
 /// fine, with the state-estimator motion as a prior.
 struct FusionTrackingConfig {
   std::string mode = "fused";  ///< visual | kinematic | fused
+  /// The walking loop's stereo perception applies `mode` too; off, it places the camera at the
+  /// state estimate. Off by default: tracked, the stereo walks' maps agree with the ground truth
+  /// better (p95 2.5x lower on drc-trials and uneven-gaps), but on uniform-blocks, with 30% of
+  /// the frames failing the gates, 19 steps at a dead end landed over block edges
+  /// (docs/results/walking.md).
+  bool closed_loop = false;
   int pyramid_levels = 3;
   /// Gauss-Newton iterations per level, finest first (one entry per level).
   std::vector<double> iterations = {6, 6, 8};
