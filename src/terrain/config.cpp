@@ -28,7 +28,7 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("step_up_height_m", step_up_height_m, "a neighbouring cell this far (+2 sigma) above the segment's plane is a step up");
   v.field("max_regions_per_segment", max_regions_per_segment, "most convex regions covering one segment");
   v.field("min_new_coverage", min_new_coverage, "a further region must add this fraction of its foot-centre area as new area...");
-  v.field("min_new_area_m2", min_new_area_m2, "...or at least this much new foot-centre area");
+  v.field("min_new_area_m2", min_new_area_m2, "...or at least this much new foot-centre area (0: off)");
   v.field("yaw_half_range_rad", yaw_half_range_rad, "half width of each region's yaw interval");
   v.field("course_heading_rad", course_heading_rad, "walking direction; each region also gets an interval around it");
   v.field("min_yaw_half_range_rad", min_yaw_half_range_rad, "narrowest yaw interval (half width) a region too narrow for the full interval is offered with");
@@ -62,7 +62,7 @@ void TerrainConfig::validate() const {
   if (max_regions_per_segment < 1) fail(ErrorCategory::Config, "terrain.max_regions_per_segment must be >= 1");
   if (!(min_new_coverage >= 0 && min_new_coverage <= 1))
     fail(ErrorCategory::Config, "terrain.min_new_coverage must be in [0, 1]");
-  if (!(min_new_area_m2 > 0)) fail(ErrorCategory::Config, "terrain.min_new_area_m2 must be > 0");
+  if (!(min_new_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_new_area_m2 must be >= 0");
   if (!(yaw_half_range_rad >= 0 && yaw_half_range_rad < kPi / 2))
     fail(ErrorCategory::Config, "terrain.yaw_half_range_rad must be in [0, pi/2), got {}", yaw_half_range_rad);
   if (!std::isfinite(course_heading_rad)) fail(ErrorCategory::Config, "terrain.course_heading_rad must be finite");

@@ -428,7 +428,8 @@ std::vector<ConvexPolygon2> innerConvexRegions(const CellMask& mask, const Inner
     // large floor the maximal rectangle that reaches a strip the first one left out (along a
     // block's foot, say) is mostly overlap, yet that strip is where the next step lands.
     const double fresh_m2 = best_new * res * res;
-    if (best < 0 || (best_new < opt.min_new_coverage * best_total && fresh_m2 < opt.min_new_area_m2)) break;
+    const bool useful_patch = opt.min_new_area_m2 > 0 && fresh_m2 >= opt.min_new_area_m2;
+    if (best < 0 || (best_new < opt.min_new_coverage * best_total && !useful_patch)) break;
     const Rect& rc = candidates[static_cast<std::size_t>(best)];
     const Rect s = shrunk(rc);
     for (int r = s.r0; r <= s.r1; ++r)

@@ -148,7 +148,7 @@ TEST(InnerRegions, RotatedBlockRegionsStayInsideTheCells) {
 
 // A large floor with a notch at one edge (a smear at a block's foot): the region that reaches the
 // strip beside the notch is mostly overlap with the first one, yet that strip is where the step
-// down lands, so it is kept for the new area it adds.
+// down lands; with min_new_area_m2 it is kept for the new area it adds.
 TEST(InnerRegions, StripBesideANotchOfALargeFloorIsCovered) {
   const GridGeometry g = GridGeometry::covering(-0.1, 2.1, -0.1, 2.1, 0.01);
   auto onFloor = [](double x, double y) {
@@ -158,6 +158,7 @@ TEST(InnerRegions, StripBesideANotchOfALargeFloorIsCovered) {
   const CellMask mask = maskOf(g, onFloor);
   InnerRegionOptions opt;
   opt.foot_half_extents = sweptFootExtents(kFoot, 0.0, -kPi / 8, kPi / 8);
+  opt.min_new_area_m2 = 0.03;
   const double ex = opt.foot_half_extents.x();
   auto coveredNearTheEdge = [&](const std::vector<ConvexPolygon2>& regions) {
     for (const auto& p : regions)
@@ -170,8 +171,8 @@ TEST(InnerRegions, StripBesideANotchOfALargeFloorIsCovered) {
   const ConvexPolygon2 notch = ConvexPolygon2::fromVertices({{0.0, 0.9}, {0.2, 0.9}, {0.2, 1.1}, {0.0, 1.1}});
   for (const auto& p : regions) EXPECT_LT(p.intersection(notch).area(), 1e-9) << "a region covers the notch";
 
-  // By the fraction alone (the old rule) that strip was left out.
-  opt.min_new_area_m2 = 1e3;
+  // By the fraction alone (the default) that strip is left out.
+  opt.min_new_area_m2 = 0.0;
   const auto fraction_only = innerConvexRegions(mask, opt);
   EXPECT_FALSE(coveredNearTheEdge(fraction_only));
   EXPECT_LT(fraction_only.size(), regions.size());

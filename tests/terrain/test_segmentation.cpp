@@ -236,7 +236,7 @@ TEST(Segmentation, BadInputGivesEmptyRegionsOrAClearError) {
   merge.merge_normal_difference_deg = -1.0;
   expectConfigError(merge, "merge_normal_difference_deg");
   TerrainConfig cover;
-  cover.min_new_area_m2 = 0.0;
+  cover.min_new_area_m2 = -0.01;
   expectConfigError(cover, "min_new_area_m2");
 }
 

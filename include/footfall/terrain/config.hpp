@@ -42,9 +42,12 @@ struct TerrainConfig {
   double step_up_height_m = 0.01;      ///< a neighbour this far (+2 sigma) above the plane is a step up
   int max_regions_per_segment = 6;     ///< convex pieces covering one non-convex segment
   double min_new_coverage = 0.15;      ///< a further piece must add this fraction of its foot-centre area...
-  /// ...or this much new foot-centre area: on a large floor the piece that reaches a strip the
-  /// first one left out (at a block's foot, behind a step down) is mostly overlap.
-  double min_new_area_m2 = 0.03;
+  /// ...or this much new foot-centre area (0: off): on a large floor the piece that reaches a
+  /// strip the first one left out (at a block's foot, behind a step down) is mostly overlap. Off
+  /// by default: at 0.03 m^2 the stereo walks of uneven-gaps and uniform-blocks both went
+  /// worse (4.25 m instead of 6.71 m; stuck at 5.47 m instead of completed), see
+  /// docs/results/walking.md.
+  double min_new_area_m2 = 0.0;
   double yaw_half_range_rad = kPi / 8; ///< each region's yaw interval is centre +- this
   /// A region too narrow for the foot over the full interval is offered for halved intervals
   /// about the same direction, down to centre +- this (a 15 deg tilted 0.2 m block in a fused

@@ -54,7 +54,7 @@ Eigen::Vector2d sweptFootExtents(const ConvexPolygon2& foot, double axis_yaw_rad
 struct InnerRegionOptions {
   int max_regions = 6;
   double min_new_coverage = 0.15;      ///< a further region adds this fraction of its own foot-centre area...
-  double min_new_area_m2 = 0.03;       ///< ...or at least this much new foot-centre area
+  double min_new_area_m2 = 0.0;        ///< ...or at least this much new foot-centre area (0: off)
   double direction_rad = 0.0;          ///< rectangle orientation (the dominant direction)
   Eigen::Vector2d foot_half_extents;   ///< swept foot half extents along the rectangle axes
 };
