@@ -115,7 +115,13 @@ void registerSegment(CLI::App& app, Context& context) {
         for (double v : w)
           if (!std::isfinite(v)) fail(ErrorCategory::Input, "--window: values must be finite");
         if (!(w[2] > w[0] && w[3] > w[1])) fail(ErrorCategory::Input, "--window needs xmin < xmax and ymin < ymax");
-        map = autonomy::cropToWindow(map, autonomy::MapWindow{{w[0], w[1]}, {w[2], w[3]}});
+        const autonomy::MapWindow window{{w[0], w[1]}, {w[2], w[3]}};
+        if (autonomy::cropGeometry(map.geometry, window).rows == 0) {
+          const GridGeometry& g = map.geometry;
+          fail(ErrorCategory::Input, "--window {},{},{},{} does not overlap the map (x {:.2f}..{:.2f}, y {:.2f}..{:.2f})", w[0], w[1],
+               w[2], w[3], g.origin.x(), g.origin.x() + g.cols * g.resolution_m, g.origin.y(), g.origin.y() + g.rows * g.resolution_m);
+        }
+        map = autonomy::cropToWindow(map, window);
       }
       const auto t0 = std::chrono::steady_clock::now();
       const auto seg = terrain::segmentTerrain(map, cfg.terrain, cfg.robot.foot,

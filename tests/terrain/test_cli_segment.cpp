@@ -65,6 +65,10 @@ TEST(Cli, SegmentBadInputIsAClearError) {
   r = test::runCli("segment \"" + map.string() + "\" --out \"" + (dir / "r.json").string() + "\" --window 0.5,0,0.2,0.6");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--window"), std::string::npos) << r.err;
+  r = test::runCli("segment \"" + map.string() + "\" --out \"" + (dir / "r.json").string() + "\" --window 5,5,6,6");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("does not overlap"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "r.json"));
   r = test::runCli("segment \"" + map.string() + "\" --out \"" + (dir / "r.json").string() + "\" --set terrain.max_slope_deg=120");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("max_slope_deg"), std::string::npos) << r.err;
