@@ -63,6 +63,7 @@ struct PlanArgs {
   fs::path regions, out, warm_start;
   std::string start_left, start_right, goal, first, solver;
   int max_steps = 0;
+  int min_steps = 1;
   double time_limit_ms = 0;
 };
 
@@ -81,6 +82,7 @@ int runPlan(const PlanArgs& a) {
   const auto g = parseNumbers(a.goal, 3, "--goal");
   problem.goal_xy_yaw = Eigen::Vector3d(g[0], g[1], g[2]);
   problem.max_steps = a.max_steps > 0 ? a.max_steps : std::min(8, cfg.robot.step.max_steps_per_plan);
+  problem.min_steps = a.min_steps;
   if (!a.first.empty()) problem.first_side = sideFromString(a.first);
   planning::PlanOptions options;
   options.robot = cfg.robot;
@@ -120,6 +122,7 @@ void registerPlanCommands(CLI::App& app, Context& context) {
   plan->add_option("--start-right", args->start_right, "current right foot x,y,z,yaw")->required();
   plan->add_option("--goal", args->goal, "goal x,y,yaw of the stance midpoint")->required();
   plan->add_option("--max-steps", args->max_steps, "footsteps to plan at most (default min(8, robot.step.max_steps_per_plan))");
+  plan->add_option("--min-steps", args->min_steps, "footsteps to plan at least (default 1)");
   plan->add_option("--solver", args->solver, "native|bonmin|cbc|astar (default planning.solver)")
       ->check(CLI::IsMember({"native", "bonmin", "cbc", "astar"}));
   plan->add_option("--time-limit-ms", args->time_limit_ms, "solver time limit (default planning.time_limit_s)");

@@ -8,6 +8,7 @@ namespace footfall::autonomy {
 
 void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("plan_steps", plan_steps, "footsteps per plan");
+  v.field("plan_min_steps", plan_min_steps, "footsteps per plan at least (2: the step after the next one must exist)");
   v.field("goal_beyond_farthest_region_m", goal_beyond_farthest_region_m, "navigation goal past the farthest region");
   v.field("heading_rad", heading_rad, "direction of travel in the humanoid frame");
   v.field("region_ahead_margin_m", region_ahead_margin_m, "a region is ahead if it reaches this far past the leading foot");
@@ -32,6 +33,8 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
 
 void AutonomyConfig::validate() const {
   if (plan_steps < 1 || plan_steps > 40) fail(ErrorCategory::Config, "autonomy.plan_steps must be in [1, 40], got {}", plan_steps);
+  if (plan_min_steps < 1 || plan_min_steps > plan_steps)
+    fail(ErrorCategory::Config, "autonomy.plan_min_steps must be in [1, plan_steps = {}], got {}", plan_steps, plan_min_steps);
   if (!(goal_beyond_farthest_region_m >= 0)) fail(ErrorCategory::Config, "autonomy.goal_beyond_farthest_region_m must be >= 0");
   if (!std::isfinite(heading_rad)) fail(ErrorCategory::Config, "autonomy.heading_rad must be finite");
   if (!(region_ahead_margin_m >= 0)) fail(ErrorCategory::Config, "autonomy.region_ahead_margin_m must be >= 0");

@@ -171,6 +171,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   request.map = map;
   request.goal = *ev.goal;
   request.max_steps = cfg.plan_steps;
+  request.min_steps = cfg.plan_min_steps;
   request.previous = previous;
   {
     ScopedTimer t(profiler, "plan");
@@ -336,6 +337,9 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
           failures_standing = 0;
         } else if (!waiting_for_map) {
           ++failures_standing;
+          // With both feet down either foot may move first: the other one may have a region
+          // within reach where this one has none (a foot left behind on a higher top).
+          next_swing = opposite(next_swing);
         }
         if (waiting_for_map) {
           if (waiting_since_s < 0) waiting_since_s = std::max(t, perception.warmupTime());

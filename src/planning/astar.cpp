@@ -110,7 +110,7 @@ SearchOutcome solveAstar(const Formulation& f, const PlanningConfig& cfg, std::c
         const Pose& last_other = k == 1 ? stance : prev;
         (void)other;
         const double total = child->cost + goalCost(f, p, f.sideOf(k)) + goalCost(f, last_other, opposite(f.sideOf(k)));
-        if (total < best) {
+        if (total < best && k >= f.min_steps) {
           best = total;
           best_steps = child->steps;
         }

@@ -281,6 +281,7 @@ Formulation buildFormulation(const FootstepProblem& problem, const PlanOptions& 
 
   Formulation f;
   f.max_steps = problem.max_steps;
+  f.min_steps = problem.min_steps;
   // The foot that moves first: given, or the one on the goal's side of the current stance.
   if (problem.first_side) {
     f.first_side = *problem.first_side;
@@ -805,7 +806,7 @@ std::optional<double> modelCost(const Formulation& f, const std::vector<Footstep
     return std::nullopt;
   };
   const int n = static_cast<int>(steps.size());
-  if (n < 1 || n > f.max_steps) return bad(fmt::format("plan has {} steps (allowed 1..{})", n, f.max_steps));
+  if (n < f.min_steps || n > f.max_steps) return bad(fmt::format("plan has {} steps (allowed {}..{})", n, f.min_steps, f.max_steps));
   const Layout L{n};
   Eigen::VectorXd v = Eigen::VectorXd::Zero(L.size());
   for (int k = 1; k <= n; ++k) {

@@ -50,6 +50,7 @@ struct Formulation {
   double stance_yaw = 0;  ///< stance yaw; every other yaw is unwrapped onto its branch
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  ///< x, y, unwrapped yaw
   int max_steps = 1;
+  int min_steps = 1;  ///< plans shorter than this are not allowed
   std::vector<RegionInfo> regions;
   std::vector<std::string> warnings;
 

@@ -120,7 +120,7 @@ MinlpModel buildMinlp(const Formulation& f) {
     for (int r = 0; r < m.R; ++r) m.addVariable(0, 1, true);
   for (int k = 1; k <= m.M; ++k)
     for (int q = 0; q < m.K; ++q) m.addVariable(0, k < m.M ? 1 : 0, true);
-  for (int k = 1; k <= m.M; ++k) m.addVariable(0, k == 1 ? 0 : 1, true);  // at least one step
+  for (int k = 1; k <= m.M; ++k) m.addVariable(0, k <= f.min_steps ? 0 : 1, true);  // at least min_steps steps
 
   Builder B(m);
   for (int k = 1; k <= m.M; ++k) {

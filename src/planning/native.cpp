@@ -119,7 +119,7 @@ class Search {
     }
     for (int n = 1; n <= f_.max_steps; ++n) subs_.push_back(makeSubproblem(n));
     if (warm && cfg_.search.warm_start) tryWarmStart(*warm);
-    for (int n = 1; n <= f_.max_steps; ++n) {
+    for (int n = f_.min_steps; n <= f_.max_steps; ++n) {
       auto root = std::make_shared<Node>();
       root->n = n;
       root->region.assign(static_cast<std::size_t>(n), -1);
@@ -398,7 +398,7 @@ class Search {
 
   void tryWarmStart(const WarmStart& warm) {
     const int m = static_cast<int>(warm.regions.size());
-    for (int n = std::max(1, m - 1); n <= std::min(m + 1, f_.max_steps); ++n) {
+    for (int n = std::max(f_.min_steps, m - 1); n <= std::min(m + 1, f_.max_steps); ++n) {
       std::vector<int> regions(static_cast<std::size_t>(n));
       bool ok = true;
       for (int k = 1; k <= n; ++k) {

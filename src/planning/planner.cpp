@@ -35,6 +35,8 @@ void FootstepProblem::validate() const {
   if (!goal_xy_yaw.allFinite())
     fail(ErrorCategory::Input, "goal is not finite ({}, {}, yaw {})", goal_xy_yaw.x(), goal_xy_yaw.y(), goal_xy_yaw.z());
   if (max_steps < 1 || max_steps > 30) fail(ErrorCategory::Input, "max_steps must be in [1, 30], got {}", max_steps);
+  if (min_steps < 1 || min_steps > max_steps)
+    fail(ErrorCategory::Input, "min_steps must be in [1, max_steps = {}], got {}", max_steps, min_steps);
   if (regions.regions.empty()) fail(ErrorCategory::Input, "the region set is empty: nothing to step on");
   regions.validate();
 }

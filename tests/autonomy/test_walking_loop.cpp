@@ -406,6 +406,37 @@ TEST(WalkingLoop, StuckWhenEveryPlanFails) {
   EXPECT_NE(r.halt_reason.find("goal unreachable"), std::string::npos) << r.halt_reason;
 }
 
+TEST(WalkingLoop, WhileStandingAFailedPlanIsRetriedWithTheOtherFootFirst) {
+  // The left foot cannot move first (say it was left behind on a higher top); the right one can.
+  // Standing, the loop tries the other foot after a failure instead of giving up on the first.
+  LoopStages s = stages();
+  std::atomic<int> min_steps_seen{0};
+  s.plan = [&min_steps_seen](const PlanRequest& req) {
+    min_steps_seen = req.min_steps;
+    if (req.first_swing == Side::Left && req.stance.left.position.x() < 0.01)
+      return PlanOutcome{false, {}, "infeasible: no region is within one step of the right stance foot", Json::object()};
+    return greedyPlan(req);
+  };
+  WalkOptions o = fastOptions();
+  o.first_swing = Side::Left;
+  ExactRobot robot;
+  FakePerception perception;
+  const WalkResult r = runWalkingLoop(robot, perception, s, o);
+  EXPECT_TRUE(r.reached_end) << r.halt_reason;
+  std::size_t first_accepted = 0;
+  while (first_accepted < r.replans.size() && !r.replans[first_accepted].accepted) ++first_accepted;
+  ASSERT_LT(first_accepted, r.replans.size());
+  ASSERT_GE(first_accepted, 1u);
+  const ReplanEvent& failed = r.replans[first_accepted - 1];
+  EXPECT_EQ(failed.first_swing, Side::Left);
+  EXPECT_NE(failed.outcome.status.find("no region is within one step"), std::string::npos) << failed.outcome.status;
+  EXPECT_EQ(r.replans[first_accepted].first_swing, Side::Right);
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_EQ(r.steps.front().target.side, Side::Right);
+  EXPECT_EQ(r.stops, 0);
+  EXPECT_EQ(min_steps_seen.load(), AutonomyConfig{}.plan_min_steps);
+}
+
 TEST(WalkingLoop, LatePlansInRealtimeAreDroppedAndCounted) {
   ExactRobot robot(0.05, 0.02);
   FakePerception perception;
@@ -449,6 +480,9 @@ TEST(WalkingLoop, InvalidOptionsAreConfigErrors) {
   EXPECT_THROW(runWalkingLoop(robot, perception, stages(), progress), Error);
   progress = fastOptions();
   progress.autonomy.max_steps_without_progress = -1;
+  EXPECT_THROW(runWalkingLoop(robot, perception, stages(), progress), Error);
+  progress = fastOptions();
+  progress.autonomy.plan_min_steps = progress.autonomy.plan_steps + 1;
   EXPECT_THROW(runWalkingLoop(robot, perception, stages(), progress), Error);
   LoopStages incomplete;
   EXPECT_THROW(runWalkingLoop(robot, perception, incomplete, fastOptions()), Error);

@@ -117,6 +117,46 @@ TEST(Planner, DeadEndGetsAsCloseAsItCan) {
   EXPECT_LT(steps.size(), 6u);  // extra steps cost without bringing the feet closer
 }
 
+TEST(Planner, MinStepsRefusesAStepThatLeavesTheOtherFootNowhere) {
+  // A foot-sized stone ahead of the right foot and nothing under the feet: stepping onto it gets
+  // closer to the goal, but then the left foot has no region within reach.
+  RegionSet stone;
+  stone.regions.push_back(block(0, 0.3, -0.13, 0.0, 0.3, 0.2));
+  PlanOptions opt = testOptions();
+  opt.config.astar_fallback = false;
+  FootstepProblem p = stance(stone, Eigen::Vector3d(2.0, 0.0, 0.0), 4);
+  p.first_side = Side::Right;
+  const PlanResult one = planFootsteps(p, opt);
+  expectValid(p, one, opt);
+  ASSERT_EQ(one.plan.steps.size(), 1u);
+  EXPECT_EQ(one.plan.steps.front().region_id, 0);
+  p.min_steps = 2;
+  for (const char* solver : {"native", "bonmin", "cbc", "astar"}) {
+    opt.config.solver = solver;
+    const PlanResult r = planFootsteps(p, opt);
+    EXPECT_FALSE(r.hasPlan()) << solver << " returned " << r.plan.steps.size() << " steps";
+  }
+  // With the floor under the feet the left foot can follow: every backend plans at least 2 steps.
+  RegionSet with_floor = stone;
+  with_floor.regions.push_back(block(1, 0.0, 0.0, 0.0, 0.45, 0.6));
+  p.regions = with_floor;
+  for (const char* solver : {"native", "bonmin", "cbc", "astar"}) {
+    opt.config.solver = solver;
+    const PlanResult r = planFootsteps(p, opt);
+    expectValid(p, r, opt);
+    EXPECT_GE(r.plan.steps.size(), 2u) << solver;
+  }
+  opt.config.solver = "native";
+  const PlanResult r = planFootsteps(p, opt);
+  ASSERT_GE(r.plan.steps.size(), 2u);
+  // A one-step plan is no longer a valid answer to this problem.
+  EXPECT_FALSE(evaluatePlanCost(p, opt, {r.plan.steps.front()}));
+  p.min_steps = 5;
+  EXPECT_THROW(planFootsteps(p, opt), Error);
+  p.min_steps = 0;
+  EXPECT_THROW(planFootsteps(p, opt), Error);
+}
+
 TEST(Planner, StanceDeepInsideALargeRegionCanStep) {
   // Both feet 0.8 m from every edge of one 3 x 2 m floor region, either foot first: the first
   // step's region is the one under the feet (this once failed as "no region within one step").

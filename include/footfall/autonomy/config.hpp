@@ -11,6 +11,10 @@ struct AutonomyConfig {
   /// at a fraction of the branch-and-bound cost of 8 (uneven-gaps with ground-truth maps:
   /// 4 steps completes with a median planning time of ~45 ms, 8 steps runs into the time limit).
   int plan_steps = 4;
+  /// Footsteps per plan at least (up to plan_steps). With 1 the planner may take a single step
+  /// that leaves the other foot no region within reach (random course, seed 11: the right foot
+  /// stepped onto the next row, the left then had nowhere to go); 2 keeps a step of look-ahead.
+  int plan_min_steps = 2;
   double goal_beyond_farthest_region_m = 1.0;///< navigation goal distance past the farthest region
   double heading_rad = 0.0;                  ///< direction of travel (course heading) in the humanoid frame
   double region_ahead_margin_m = 0.10;       ///< a region counts as "ahead" if it reaches this far past the leading foot

@@ -89,6 +89,7 @@ struct PlanRequest {
   std::shared_ptr<const Heightmap> map;            ///< the snapshot the regions came from
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  ///< x, y, yaw
   int max_steps = 8;
+  int min_steps = 1;
   const FootstepPlan* previous = nullptr;          ///< queued plan, for warm starts
 };
 

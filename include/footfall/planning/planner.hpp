@@ -23,7 +23,10 @@ struct FootstepProblem {
   Footstep start_left;   ///< current left foot (side must be Left)
   Footstep start_right;  ///< current right foot (side must be Right)
   Eigen::Vector3d goal_xy_yaw = Eigen::Vector3d::Zero();  ///< x, y, yaw of the stance midpoint at the goal
-  int max_steps = 8;     ///< footsteps to plan at most (the solver chooses 1..max_steps)
+  int max_steps = 8;     ///< footsteps to plan at most (the solver chooses min_steps..max_steps)
+  /// Footsteps to plan at least. 2 keeps a step of look-ahead: a plan whose first step leaves the
+  /// other foot nowhere to go is not chosen just because it gets closer to the goal.
+  int min_steps = 1;
   /// The foot that moves first; unset: the foot on the goal's side of the current stance.
   std::optional<Side> first_side;
 
