@@ -14,6 +14,7 @@
 #include "footfall/planning/planner.hpp"
 #include "footfall/report/report_html.hpp"
 #include "footfall/sim/world.hpp"
+#include "footfall/terrain/foothold.hpp"
 #include "footfall/terrain/segmentation.hpp"
 
 namespace footfall::closedloop {
@@ -84,6 +85,14 @@ autonomy::LoopStages makeLoopStages(const Config& config) {
     if (!v.valid && !v.reasons.empty()) out.reason = v.reasons.front();
     return out;
   };
+  if (config.terrain.foothold.enabled) {
+    stages.refine = [config](const autonomy::PlanRequest& request, const FootstepPlan& plan) {
+      if (!request.map) return plan;
+      FootstepPlan out = plan;
+      for (auto& s : out.steps) s = terrain::refineFoothold(*request.map, s, config.robot.foot, config.terrain.foothold);
+      return out;
+    };
+  }
   return stages;
 }
 

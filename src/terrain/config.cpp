@@ -6,6 +6,23 @@
 
 namespace footfall::terrain {
 
+void FootholdFitOptions::visitFields(ConfigVisitor& v) {
+  v.field("enabled", enabled, "walking loop: command each planned foot's height and normal from the map under its contact patch");
+  v.field("min_known_fraction", min_known_fraction, "known fraction of the cells under the contact patch needed for a local fit");
+  v.field("max_residual_m", max_residual_m, "local fits rougher than this (RMS) keep the region's plane");
+  v.field("max_tilt_change_deg", max_tilt_change_deg, "local planes further than this from the region's plane are not used");
+  v.field("max_height_change_m", max_height_change_m, "nor those further than this from the planned height");
+}
+
+void FootholdFitOptions::validate() const {
+  if (!(min_known_fraction > 0 && min_known_fraction <= 1))
+    fail(ErrorCategory::Config, "terrain.foothold.min_known_fraction must be in (0, 1], got {}", min_known_fraction);
+  if (!(max_residual_m > 0)) fail(ErrorCategory::Config, "terrain.foothold.max_residual_m must be positive, got {}", max_residual_m);
+  if (!(max_tilt_change_deg >= 0 && max_tilt_change_deg < 90))
+    fail(ErrorCategory::Config, "terrain.foothold.max_tilt_change_deg must be in [0, 90), got {}", max_tilt_change_deg);
+  if (!(max_height_change_m >= 0)) fail(ErrorCategory::Config, "terrain.foothold.max_height_change_m must be >= 0, got {}", max_height_change_m);
+}
+
 void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("normal_radius_m", normal_radius_m, "radius of the local plane fit for normals");
   v.field("max_slope_deg", max_slope_deg, "steepest steppable surface");
@@ -34,6 +51,7 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("min_yaw_half_range_rad", min_yaw_half_range_rad, "narrowest yaw interval (half width) a region too narrow for the full interval is offered with");
   v.field("yaw_merge_rad", yaw_merge_rad, "dominant direction this close to the heading gives a single interval");
   v.field("threads", threads, "worker threads of the segmentation (results do not depend on it)");
+  v.section("foothold", foothold, "foothold refinement of planned steps from the map under the contact patch");
 }
 
 void TerrainConfig::validate() const {
@@ -70,6 +88,7 @@ void TerrainConfig::validate() const {
   if (!(min_yaw_half_range_rad > 0 && min_yaw_half_range_rad <= yaw_half_range_rad))
     fail(ErrorCategory::Config, "terrain.min_yaw_half_range_rad must be in (0, yaw_half_range_rad], got {}", min_yaw_half_range_rad);
   if (!(yaw_merge_rad >= 0)) fail(ErrorCategory::Config, "terrain.yaw_merge_rad must be >= 0");
+  foothold.validate();
 }
 
 }  // namespace footfall::terrain

@@ -109,6 +109,9 @@ struct LoopStages {
   std::function<RegionSet(const Heightmap&)> segment;
   std::function<PlanOutcome(const PlanRequest&)> plan;
   std::function<ValidationOutcome(const PlanRequest&, const FootstepPlan&)> validate;
+  /// Optional: adjusts a validated plan before it is queued (foothold refinement: each step's
+  /// height and normal from the map under it). Unset: plans are queued as validated.
+  std::function<FootstepPlan(const PlanRequest&, const FootstepPlan&)> refine;
 };
 
 }  // namespace footfall::autonomy

@@ -5,6 +5,19 @@
 
 namespace footfall::terrain {
 
+/// Foothold refinement (foothold.hpp): a planned step takes the height and normal of the map
+/// under its contact patch where that patch is known, smooth and close to the region's plane.
+struct FootholdFitOptions {
+  bool enabled = true;              ///< used by the walking loop on every accepted plan
+  double min_known_fraction = 0.8;  ///< of the cells under the contact patch
+  double max_residual_m = 0.006;    ///< RMS of the local fit; rougher ground keeps the region's plane
+  double max_tilt_change_deg = 6.0; ///< a local plane further than this from the region's is not trusted
+  double max_height_change_m = 0.02;///< nor one this far above or below the planned height
+
+  void visitFields(ConfigVisitor& v);
+  void validate() const;
+};
+
 /// Segmentation of the heightmap into safe convex regions (paper Sect. II-A, Algorithm 2).
 struct TerrainConfig {
   // Per-cell surface analysis and gating.
@@ -55,6 +68,8 @@ struct TerrainConfig {
   double min_yaw_half_range_rad = kPi / 64;
   double course_heading_rad = 0.0;     ///< walking direction; every region also gets heading +- half range
   double yaw_merge_rad = 0.02;         ///< dominant direction this close to the heading: one interval only
+
+  FootholdFitOptions foothold;
 
   int threads = 2;  ///< worker threads (row bands of the surface analysis, segments); results do not depend on it
 
