@@ -437,6 +437,28 @@ TEST(WalkingLoop, WhileStandingAFailedPlanIsRetriedWithTheOtherFootFirst) {
   EXPECT_EQ(min_steps_seen.load(), AutonomyConfig{}.plan_min_steps);
 }
 
+TEST(WalkingLoop, ValidatedPlansAreRefinedBeforeTheyAreQueued) {
+  // The refine stage sees only validated plans, and the robot executes the refined steps.
+  LoopStages s = stages();
+  std::atomic<int> refined{0};
+  s.refine = [&refined](const PlanRequest& req, const FootstepPlan& plan) {
+    EXPECT_TRUE(checkInRegions(req, plan).valid);
+    ++refined;
+    FootstepPlan out = plan;
+    for (auto& f : out.steps) f.normal = Eigen::Vector3d(0.0, 0.1, 1.0).normalized();
+    return out;
+  };
+  ExactRobot robot;
+  FakePerception perception;
+  const WalkResult r = runWalkingLoop(robot, perception, s, fastOptions());
+  EXPECT_TRUE(r.reached_end) << r.halt_reason;
+  ASSERT_FALSE(r.steps.empty());
+  for (const auto& step : r.steps) EXPECT_NEAR(step.target.normal.y(), 0.1 / std::sqrt(1.01), 1e-12);
+  int accepted = 0;
+  for (const auto& ev : r.replans) accepted += ev.accepted;
+  EXPECT_GE(refined.load(), accepted);
+}
+
 TEST(WalkingLoop, LatePlansInRealtimeAreDroppedAndCounted) {
   ExactRobot robot(0.05, 0.02);
   FakePerception perception;
