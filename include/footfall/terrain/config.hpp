@@ -8,7 +8,10 @@ namespace footfall::terrain {
 /// Foothold refinement (foothold.hpp): a planned step takes the height and normal of the map
 /// under its contact patch where that patch is known, smooth and close to the region's plane.
 struct FootholdFitOptions {
-  bool enabled = true;              ///< used by the walking loop on every accepted plan
+  /// Used by the walking loop on every accepted plan. Off by default: on random 13 it removed all
+  /// 5 unsafe steps, on uneven-gaps the patch fits of its fused tops were worse than the region
+  /// planes (6 more steps over 2 deg), docs/results/walking.md.
+  bool enabled = false;
   double min_known_fraction = 0.8;  ///< of the cells under the contact patch
   double max_residual_m = 0.006;    ///< RMS of the local fit; rougher ground keeps the region's plane
   double max_tilt_change_deg = 6.0; ///< a local plane further than this from the region's is not trusted
