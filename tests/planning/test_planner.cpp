@@ -435,5 +435,11 @@ TEST(PlanCli, PlansAndRejectsBadInput) {
   r = test::runCli(base + "--goal 1,0,0 --out " + (dir / "regions.json").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("refusing"), std::string::npos);
+  // More steps at least than at most.
+  r = test::runCli(base + "--goal 1,0,0 --max-steps 3 --min-steps 4 --out " + (dir / "p4.json").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("min_steps"), std::string::npos) << r.err;
+  EXPECT_EQ(test::countLines(r.err), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "p4.json"));
   fs::remove_all(dir);
 }
