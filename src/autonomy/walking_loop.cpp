@@ -196,8 +196,12 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
   } else {
     ScopedTimer t(profiler, "validate");
     ev.validation = stages.validate(request, ev.outcome.plan);
-    if (ev.validation.valid && stages.refine) ev.outcome.plan = stages.refine(request, ev.outcome.plan);
     ev.stage_ms["validate"] = t.stop();
+  }
+  if (ev.validation.valid && stages.refine) {
+    ScopedTimer t(profiler, "refine");
+    ev.outcome.plan = stages.refine(request, ev.outcome.plan);
+    ev.stage_ms["refine"] = t.stop();
   }
   ev.latency_ms = msSince(start);
   profiler.record("replan", ev.latency_ms);

@@ -27,7 +27,7 @@ planning::FootstepProblem problemOf(const autonomy::PlanRequest& request) {
   p.start_right = request.stance.right;
   p.goal_xy_yaw = request.goal;
   p.max_steps = request.max_steps;
-  p.min_steps = std::min(request.min_steps, request.max_steps);
+  p.min_steps = request.min_steps;
   p.first_side = request.first_swing;
   return p;
 }

@@ -117,7 +117,9 @@ class Search {
                                toString(f_.stance.side), f_.stance.position.x(), f_.stance.position.y(), f_.stance.position.z());
       return out;
     }
-    for (int n = 1; n <= f_.max_steps; ++n) subs_.push_back(makeSubproblem(n));
+    // Indexed by n - 1; plans shorter than min_steps are never searched, so their slots stay empty.
+    subs_.resize(static_cast<std::size_t>(f_.max_steps));
+    for (int n = f_.min_steps; n <= f_.max_steps; ++n) subs_[static_cast<std::size_t>(n - 1)] = makeSubproblem(n);
     if (warm && cfg_.search.warm_start) tryWarmStart(*warm);
     for (int n = f_.min_steps; n <= f_.max_steps; ++n) {
       auto root = std::make_shared<Node>();

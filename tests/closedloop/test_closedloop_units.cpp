@@ -11,6 +11,7 @@
 #include "footfall/core/pose.hpp"
 #include "footfall/sim/course.hpp"
 #include "footfall/sim/world.hpp"
+#include "footfall/terrain/foothold.hpp"
 
 using namespace footfall;
 using namespace footfall::closedloop;
@@ -166,4 +167,34 @@ TEST(SimWalk, UnknownPerceptionIsAnInputError) {
     EXPECT_EQ(e.category(), ErrorCategory::Input);
     EXPECT_NE(std::string(e.what()).find("sonar"), std::string::npos);
   }
+}
+
+TEST(LoopStages, FootholdRefinementIsBoundOnlyWhenEnabled) {
+  Config config;
+  EXPECT_FALSE(makeLoopStages(config).refine) << "off by default";
+  config.terrain.foothold.enabled = true;
+  const autonomy::LoopStages stages = makeLoopStages(config);
+  ASSERT_TRUE(stages.refine);
+  // A top tilted 4 deg about x; the plan was made with a level plane 1 cm too high.
+  auto map = std::make_shared<Heightmap>(Heightmap::allocate(GridGeometry::covering(0.0, 1.0, -0.5, 0.5, 0.01)));
+  const double slope = std::tan(4.0 * M_PI / 180.0);
+  for (int r = 0; r < map->geometry.rows; ++r)
+    for (int c = 0; c < map->geometry.cols; ++c)
+      map->height(r, c) = static_cast<float>(0.3 + slope * map->geometry.cellCenter(r, c).y());
+  Footstep step;
+  step.side = Side::Left;
+  step.position = {0.5, 0.1, 0.3 + slope * 0.1 + 0.01};
+  step.region_id = 3;
+  FootstepPlan plan;
+  plan.steps = {step};
+  autonomy::PlanRequest request;
+  request.map = map;
+  const FootstepPlan refined = stages.refine(request, plan);
+  ASSERT_EQ(refined.steps.size(), 1u);
+  EXPECT_NEAR(refined.steps[0].position.z(), 0.3 + slope * 0.1, 1e-4);
+  EXPECT_NEAR(refined.steps[0].normal.y(), -std::sin(4.0 * M_PI / 180.0), 1e-4);
+  EXPECT_EQ(refined.steps[0].region_id, 3);
+  // No map: the plan as validated.
+  request.map = nullptr;
+  EXPECT_EQ(stages.refine(request, plan).steps[0].position.z(), step.position.z());
 }
