@@ -29,6 +29,7 @@ struct WalkArgs {
   std::string courses;
   std::string seeds;
   std::string perceptions;
+  std::string save_maps;
 };
 
 Eigen::Vector3d parseGoal(const std::vector<double>& g) {
@@ -42,6 +43,7 @@ int runBatchWalks(const WalkArgs& args) {
   if (args.realtime) config.autonomy.realtime = true;
   config.validate();
   if (!args.goal.empty()) fail(ErrorCategory::Input, "--goal cannot be combined with --batch");
+  if (!args.save_maps.empty()) fail(ErrorCategory::Input, "--save-maps cannot be combined with --batch");
   const auto courses = closedloop::parseNameList(args.courses.empty() ? config.sim.course : args.courses, "--courses");
   const auto seeds = closedloop::parseSeedList(args.seeds.empty() ? std::to_string(config.sim.seed) : args.seeds);
   const auto perceptions = closedloop::parseNameList(args.perceptions.empty() ? args.perception : args.perceptions, "--perceptions");
@@ -84,6 +86,7 @@ int runWalk(const WalkArgs& args) {
   options.config = config;
   options.perception = args.perception;
   if (!args.goal.empty()) options.goal = parseGoal(args.goal);
+  options.maps_dir = args.save_maps;
 
   const double length_m = std::max(0.1, course.goal_x_m - course.start_xy.x());
   ProgressBar bar(fmt::format("walk {} ({})", course.name, args.perception), static_cast<std::size_t>(std::ceil(length_m * 100)));
@@ -124,6 +127,8 @@ void registerWalkCommands(CLI::App& app, Context& context) {
       ->delimiter(',')
       ->expected(3);
   walk->add_flag("--realtime", args->realtime, "perception and planning against the wall clock");
+  walk->add_option("--save-maps", args->save_maps,
+                   "new folder: every replanning's map window and its ground truth (replan_NNNN[.truth].heightmap.*)");
   walk->add_flag("--batch", args->batch, "run every course x seed x perception; --out gets summary.json/.md and a folder per run");
   walk->add_option("--courses", args->courses, "with --batch: comma-separated courses [sim.course]");
   walk->add_option("--seeds", args->seeds, "with --batch: seeds, e.g. 1-20 or 1,3,5 [sim.seed]");

@@ -131,6 +131,7 @@ ReplanEvent replan(const LoopStages& stages, std::shared_ptr<const Heightmap> ma
     ev.regions = std::make_shared<const RegionSet>(stages.segment(window));
     ev.stage_ms["segment"] = t.stop();
   }
+  if (options.on_replan) ev.segment_input = std::make_shared<const Heightmap>(window);
   // An empty set is a perception gap, not the end of the course; nor is terrain seen ahead that
   // has no steppable region yet. Only when nothing lies ahead does the walk end.
   // Backing away from a dead end is not the end of the course, whatever lies ahead.
@@ -284,6 +285,11 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
     }
     if (ev.regions) result.final_regions = ev.regions;
   };
+  auto record = [&](ReplanEvent&& ev) {
+    if (options.on_replan) options.on_replan(ev);
+    ev.segment_input.reset();
+    result.replans.push_back(std::move(ev));
+  };
 
   try {
     while (true) {
@@ -350,13 +356,13 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
           if (waiting_since_s < 0) waiting_since_s = std::max(t, perception.warmupTime());
           if (t - waiting_since_s > cfg.max_wait_for_map_s) {
             result.halt_reason = fmt::format("no steppable terrain seen after waiting {:.1f} s", t - waiting_since_s);
-            result.replans.push_back(std::move(ev));
+            record(std::move(ev));
             break;
           }
         } else {
           waiting_since_s = -1.0;
         }
-        result.replans.push_back(std::move(ev));
+        record(std::move(ev));
         if (queue.empty() && !end_of_course) t += support_s;  // wait, let perception see more
         continue;
       }
@@ -405,7 +411,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
       if (options.on_step) options.on_step(outcome, static_cast<int>(result.steps.size()));
       next_swing = opposite(step.side);
       accept(ev);
-      result.replans.push_back(std::move(ev));
+      record(std::move(ev));
       failures_standing = 0;
       stopped = false;
       t = outcome.touchdown_time_s;

@@ -11,6 +11,7 @@
 #include "footfall/core/log.hpp"
 #include "footfall/core/pose.hpp"
 #include "footfall/eval/map_error.hpp"
+#include "footfall/io/heightmap_io.hpp"
 #include "footfall/planning/planner.hpp"
 #include "footfall/report/report_html.hpp"
 #include "footfall/sim/world.hpp"
@@ -135,6 +136,32 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
     };
   }
 
+  const GridGeometry course_grid = GridGeometry::covering(course.extent[0], course.extent[1], course.extent[2], course.extent[3],
+                                                          cfg.fusion.heightmap_resolution_m);
+  std::optional<Heightmap> truth_world;
+  auto truthWorld = [&]() -> const Heightmap& {
+    if (!truth_world) truth_world = sim::groundTruthHeightmap(world.staticScene(), course_grid, cfg.sim.threads);
+    return *truth_world;
+  };
+  if (!options.maps_dir.empty()) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(options.maps_dir, ec) && !(fs::is_directory(options.maps_dir, ec) && fs::is_empty(options.maps_dir, ec)))
+      fail(ErrorCategory::Io, "maps folder '{}' exists and is not empty", options.maps_dir.string());
+    fs::create_directories(options.maps_dir, ec);
+    if (ec) fail(ErrorCategory::Io, "cannot create maps folder '{}': {}", options.maps_dir.string(), ec.message());
+    walk_options.on_replan = [&, n = 0](const autonomy::ReplanEvent& ev) mutable {
+      const int index = n++;
+      if (!ev.segment_input) return;
+      const CameraSample cam = robot.cameraAt(ev.time_s);
+      const Eigen::Isometry3d T_HW_world = cam.T_estimate_camera * cam.T_world_camera.inverse();
+      const std::string stem = fmt::format("replan_{:04d}", index);
+      io::writeHeightmap(options.maps_dir / (stem + ".heightmap.yaml"), *ev.segment_input);
+      io::writeHeightmap(options.maps_dir / (stem + ".truth.heightmap.yaml"),
+                         transformHeightmap(truthWorld(), T_HW_world, ev.segment_input->geometry));
+    };
+  }
+
   SimWalkOutcome out;
   out.walk = autonomy::runWalkingLoop(robot, *perception, makeLoopStages(cfg), walk_options);
   const autonomy::WalkResult& w = out.walk;
@@ -223,12 +250,9 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   // Maps: the final perception map (H:W) and the ground truth moved into the same frame.
   const CameraSample last = robot.cameraAt(w.sim_time_s);
   const Eigen::Isometry3d T_HW_world = last.T_estimate_camera * last.T_world_camera.inverse();
-  const GridGeometry course_grid = GridGeometry::covering(course.extent[0], course.extent[1], course.extent[2], course.extent[3],
-                                                          cfg.fusion.heightmap_resolution_m);
   if (w.final_map) rec.heightmap = *w.final_map;
   else rec.heightmap = Heightmap::allocate(course_grid);
-  const Heightmap truth_world = sim::groundTruthHeightmap(world.staticScene(), course_grid, cfg.sim.threads);
-  rec.ground_truth = transformHeightmap(truth_world, T_HW_world, rec.heightmap.geometry);
+  rec.ground_truth = transformHeightmap(truthWorld(), T_HW_world, rec.heightmap.geometry);
   if (w.final_regions) rec.regions = *w.final_regions;
   // The LIDAR map of the same walk beside every run (the paper's reference, Fig. 4-5): the
   // laser's lines over the whole walk, registered through the same state estimate.

@@ -359,6 +359,35 @@ TEST(WalkingLoop, DeterministicAcrossRuns) {
   EXPECT_DOUBLE_EQ(ra.sim_time_s, rb.sim_time_s);
 }
 
+TEST(WalkingLoop, EveryReplanningIsReportedWithTheMapWindowItSegmented) {
+  ExactRobot robot;
+  FakePerception perception;
+  WalkOptions o = fastOptions();
+  std::vector<double> times;
+  int with_map = 0;
+  o.on_replan = [&](const ReplanEvent& ev) {
+    times.push_back(ev.time_s);
+    if (!ev.segment_input) return;
+    ++with_map;
+    // The window is the crop around the predicted stance, not the whole map.
+    const Heightmap expected = cropToWindow(*perception.snapshot(), ev.predicted_stance, o.autonomy.heading_rad,
+                                            o.autonomy.segment_behind_m, o.autonomy.plan_reach_m, o.autonomy.segment_half_width_m);
+    EXPECT_EQ(ev.segment_input->geometry.rows, expected.geometry.rows);
+    EXPECT_EQ(ev.segment_input->geometry.cols, expected.geometry.cols);
+    EXPECT_TRUE(ev.segment_input->geometry.origin.isApprox(expected.geometry.origin));
+  };
+  const WalkResult r = runWalkingLoop(robot, perception, stages(), o);
+  ASSERT_EQ(times.size(), r.replans.size());
+  for (std::size_t i = 0; i < times.size(); ++i) EXPECT_DOUBLE_EQ(times[i], r.replans[i].time_s) << i;
+  EXPECT_GE(with_map, static_cast<int>(r.steps.size()));
+  // The windows are released once reported, and never kept without the callback.
+  for (const auto& ev : r.replans) EXPECT_FALSE(ev.segment_input);
+  ExactRobot robot2;
+  FakePerception perception2;
+  const WalkResult plain = runWalkingLoop(robot2, perception2, stages(), fastOptions());
+  for (const auto& ev : plain.replans) EXPECT_FALSE(ev.segment_input);
+}
+
 TEST(WalkingLoop, WaitsForTheFirstObservationWithoutCountingAStop) {
   ExactRobot robot;
   FakePerception perception(/*first_frame_s=*/0.5);  // nothing seen for the first 0.5 s

@@ -169,6 +169,24 @@ TEST(SimWalk, UnknownPerceptionIsAnInputError) {
   }
 }
 
+TEST(SimWalk, AMapsFolderThatHoldsFilesIsRefusedBeforeWalking) {
+  const auto dir = test::tempDir("mapsdir");
+  std::filesystem::create_directories(dir / "maps");
+  std::ofstream(dir / "maps" / "mine.txt") << "keep me";
+  SimWalkOptions o;
+  o.perception = "gt";
+  o.maps_dir = dir / "maps";
+  try {
+    runSimWalk(flatCourse(), o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.category(), ErrorCategory::Io);
+    EXPECT_NE(std::string(e.what()).find("not empty"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "maps" / "mine.txt"));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "maps"), std::filesystem::directory_iterator()), 1);
+}
+
 TEST(LoopStages, FootholdRefinementIsBoundOnlyWhenEnabled) {
   Config config;
   EXPECT_FALSE(makeLoopStages(config).refine) << "off by default";

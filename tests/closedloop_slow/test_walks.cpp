@@ -1,6 +1,9 @@
 // Closed loop in simulation: a short course walked with ground-truth perception, and the stereo
 // perception pipeline (render -> SGM -> fusion) checked against ground truth.
 
+#include <cmath>
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "footfall/autonomy/navigation.hpp"
@@ -8,8 +11,10 @@
 #include "footfall/closedloop/sim_robot.hpp"
 #include "footfall/closedloop/walk.hpp"
 #include "footfall/eval/map_error.hpp"
+#include "footfall/io/heightmap_io.hpp"
 #include "footfall/sim/course.hpp"
 #include "footfall/sim/world.hpp"
+#include "common/test_data.hpp"
 
 using namespace footfall;
 using namespace footfall::closedloop;
@@ -37,6 +42,7 @@ TEST(Walk, GroundTruthPerceptionCompletesSafely) {
   SimWalkOptions o;
   o.perception = "gt";
   o.config.autonomy.max_steps = 40;
+  o.maps_dir = test::tempDir("walkmaps") / "maps";
   const SimWalkOutcome out = runSimWalk(shortCourse(), o);
   const auto& m = out.record.metrics;
   EXPECT_TRUE(m.completed) << out.walk.halt_reason;
@@ -50,6 +56,28 @@ TEST(Walk, GroundTruthPerceptionCompletesSafely) {
     ASSERT_GE(s.plan_index, 0);
     EXPECT_TRUE(out.record.replans.at(static_cast<std::size_t>(s.plan_index)).accepted);
   }
+  // --save-maps: every replanning's window beside its ground truth on the same cells; with
+  // ground-truth perception and no drift the two agree wherever the map is known.
+  int saved = 0;
+  for (std::size_t i = 0; i < out.record.replans.size(); ++i) {
+    const auto stem = o.maps_dir / fmt::format("replan_{:04d}", i);
+    if (!std::filesystem::exists(stem.string() + ".heightmap.yaml")) continue;
+    ++saved;
+    const Heightmap map = io::readHeightmap(stem.string() + ".heightmap.yaml");
+    const Heightmap truth = io::readHeightmap(stem.string() + ".truth.heightmap.yaml");
+    ASSERT_EQ(map.geometry.rows, truth.geometry.rows);
+    ASSERT_EQ(map.geometry.cols, truth.geometry.cols);
+    int known = 0, close = 0;  // cells at block edges may be one cell apart: a fraction, not all
+    for (int r = 0; r < map.geometry.rows; ++r)
+      for (int c = 0; c < map.geometry.cols; ++c)
+        if (std::isfinite(map.height(r, c)) && std::isfinite(truth.height(r, c))) {
+          ++known;
+          close += std::abs(map.height(r, c) - truth.height(r, c)) < 0.005 ? 1 : 0;
+        }
+    EXPECT_GT(known, 100) << stem;
+    EXPECT_GE(close, 0.95 * known) << stem;
+  }
+  EXPECT_GE(saved, m.steps);
 }
 
 // The whole pipeline closed loop: rendered stereo -> SGM -> fusion -> segmentation -> planning,

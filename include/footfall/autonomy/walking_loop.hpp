@@ -46,6 +46,9 @@ struct ReplanEvent {
   bool used_footholds = false;
   double latency_ms = 0.0;      ///< wall time from liftoff to validated plan
   std::map<std::string, double> stage_ms;  ///< segment, plan, validate (wall ms)
+  /// The map window that was segmented; set only with WalkOptions::on_replan, and released
+  /// after it (a walk's windows would not fit in memory together).
+  std::shared_ptr<const Heightmap> segment_input;
 };
 
 struct WalkOptions {
@@ -59,6 +62,9 @@ struct WalkOptions {
   /// simulator's course end, judged on the true feet). Without it, a course whose floor goes on
   /// past its end would be walked until a limit.
   std::function<bool()> finished;
+  /// Optional: called on the loop's thread with every replanning as it is recorded, its
+  /// segment_input set (e.g. to save the maps the planner saw).
+  std::function<void(const ReplanEvent&)> on_replan;
 };
 
 struct WalkResult {

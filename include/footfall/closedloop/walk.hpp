@@ -32,6 +32,11 @@ struct SimWalkOptions {
   std::optional<Eigen::Vector3d> goal;      ///< x, y, yaw; default: 1 m past the farthest region
   /// Progress after every executed step: steps so far and distance walked (metres).
   std::function<void(int steps, double distance_m)> on_step;
+  /// When set, every replanning's segmented map window is written there as
+  /// replan_NNNN.heightmap.* (humanoid frame) beside replan_NNNN.truth.heightmap.* (the ground
+  /// truth on the same cells, through that moment's Eq. 1 transform): the input to study the
+  /// segmentation offline. The folder must be new or empty (Error(Io) otherwise).
+  std::filesystem::path maps_dir;
 };
 
 struct SimWalkOutcome {
