@@ -292,7 +292,10 @@ void StereoPerception::processFrame(int k, double tk) {
   const fusion::FrameResult result = pipeline_.process(frame);
   std::lock_guard lock(mutex_);
   if (result.tracking.status == fusion::TrackingStatus::Tracked) ++tracked_frames_;
-  if (result.tracking.status == fusion::TrackingStatus::Fallback) ++fallback_frames_;
+  if (result.tracking.status == fusion::TrackingStatus::Fallback) {
+    ++fallback_frames_;
+    ++fallback_gates_[fusion::trackingGateName(result.tracking.failure)];
+  }
 }
 
 void StereoPerception::advanceTo(double t_s) {
@@ -343,6 +346,11 @@ int StereoPerception::trackedFrames() const {
 int StereoPerception::fallbackFrames() const {
   std::lock_guard lock(mutex_);
   return fallback_frames_;
+}
+
+std::map<std::string, int> StereoPerception::fallbackGates() const {
+  std::lock_guard lock(mutex_);
+  return fallback_gates_;
 }
 
 }  // namespace footfall::closedloop

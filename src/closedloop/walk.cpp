@@ -199,6 +199,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
     m.extra["valid_depth_fraction"] = stereo->validDepthFraction();
     m.extra["tracked_frames"] = stereo->trackedFrames();
     m.extra["tracking_fallback_frames"] = stereo->fallbackFrames();
+    m.extra["tracking_fallback_gates"] = stereo->fallbackGates();
   }
 
   // Replannings and the steps they produced.

@@ -11,6 +11,13 @@
 
 namespace footfall::fusion {
 
+std::string trackingGateName(const std::string& failure) {
+  std::size_t end = failure.find_first_of("0123456789(");
+  if (end == std::string::npos) end = failure.size();
+  while (end > 0 && failure[end - 1] == ' ') --end;
+  return failure.substr(0, end);
+}
+
 const char* toString(TrackingStatus status) {
   switch (status) {
     case TrackingStatus::Initial: return "initial";

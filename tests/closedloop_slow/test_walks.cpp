@@ -122,6 +122,14 @@ TEST(StereoPerception, FusedMapOfAStandingRobotMatchesGroundTruth) {
   // of 15 pass the gates while the young model fills in).
   EXPECT_EQ(stereo.trackedFrames() + stereo.fallbackFrames(), 15);
   EXPECT_GE(stereo.trackedFrames(), 4);
+  // Each fallback is counted under the one gate that failed.
+  int by_gate = 0;
+  for (const auto& [gate, count] : stereo.fallbackGates()) {
+    EXPECT_FALSE(gate.empty());
+    EXPECT_EQ(gate.find_first_of("0123456789"), std::string::npos) << gate;
+    by_gate += count;
+  }
+  EXPECT_EQ(by_gate, stereo.fallbackFrames());
 
   // What a liftoff reads: the window's cells, identical to the same cells of the whole map.
   const autonomy::MapWindow window{{0.2, -0.6}, {1.9, 0.7}};

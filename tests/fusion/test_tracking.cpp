@@ -240,5 +240,14 @@ TEST(Pipeline, HeightmapsWhileProcessingAndACallerChosenWindow) {
   EXPECT_GT(known, 1000);
 }
 
+TEST(Tracking, GateNamesCountFailuresByGate) {
+  EXPECT_EQ(trackingGateName("residual 0.0412 m > 0.0300 m"), "residual");
+  EXPECT_EQ(trackingGateName("inlier fraction 0.12 < 0.25"), "inlier fraction");
+  EXPECT_EQ(trackingGateName("ill-conditioned (eigenvalue ratio 1.00e-07)"), "ill-conditioned");
+  EXPECT_EQ(trackingGateName("pose jump 0.200 m / 1.00 deg from the prediction"), "pose jump");
+  EXPECT_EQ(trackingGateName("no model to track against"), "no model to track against");
+  EXPECT_EQ(trackingGateName(""), "");
+}
+
 }  // namespace
 }  // namespace footfall::fusion

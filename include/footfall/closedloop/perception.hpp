@@ -7,6 +7,7 @@
 // each at the camera rate of simulated time, reading the camera pose from the robot's recorded
 // timeline. Snapshots are expressed in the state estimator's frame H:W.
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -79,6 +80,9 @@ class StereoPerception : public autonomy::Perception {
   /// estimate's motion (both 0 unless fusion.tracking.closed_loop).
   int trackedFrames() const;
   int fallbackFrames() const;
+  /// Fallback frames by the tracking gate that failed ("inlier fraction", "residual",
+  /// "pose jump", ...).
+  std::map<std::string, int> fallbackGates() const;
 
  private:
   void processFrame(int frame_index, double t_s);
@@ -100,6 +104,7 @@ class StereoPerception : public autonomy::Perception {
   double time_s_ = -1.0;
   std::int64_t valid_pixels_ = 0, total_pixels_ = 0;
   int tracked_frames_ = 0, fallback_frames_ = 0;
+  std::map<std::string, int> fallback_gates_;
 };
 
 }  // namespace footfall::closedloop

@@ -39,6 +39,10 @@ struct TrackingResult {
   int iterations = 0;
 };
 
+/// The gate named by a TrackingResult::failure ("residual 0.0412 m > 0.0300 m" -> "residual"):
+/// its text before the first figure, for counting failures by gate.
+std::string trackingGateName(const std::string& failure);
+
 /// A tracking level's images (row-major, camera frame for vertices/normals).
 struct TrackingLevel {
   PinholeCamera camera;
