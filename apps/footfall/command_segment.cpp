@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -162,7 +163,7 @@ terrain::GroundTruthQuery courseTruth(const sim::World& world) {
 void registerEvalRegions(CLI::App& app, Context& context) {
   struct Args {
     ConfigSources sources;
-    std::string regions, course, json;
+    std::string regions, course, truth, json;
     int seed = 1;
     double spacing_m = 0.01, coverage_spacing_m = 0.02, gap_tolerance_m = -1.0;
     int yaw_samples = 5;
@@ -171,10 +172,15 @@ void registerEvalRegions(CLI::App& app, Context& context) {
   auto a = std::make_shared<Args>();
   a->sources.robot = "atlas";
   CLI::App& group = commandGroup(app, "eval", "evaluate results against ground truth");
-  auto* cmd = group.add_subcommand("regions", "safe regions against a course's ground truth: unsupported area, coverage, plane errors");
+  auto* cmd = group.add_subcommand("regions", "safe regions against a course's (or a raster's) ground truth: unsupported area, coverage, plane errors");
   cmd->add_option("REGIONS", a->regions, "regions.json")->required();
-  cmd->add_option("--course", a->course, "course preset name or course YAML")->required();
+  auto* course_opt = cmd->add_option("--course", a->course, "course preset name or course YAML");
   cmd->add_option("--seed", a->seed, "seed of a generated (random) course");
+  auto* truth_opt = cmd->add_option("--truth", a->truth,
+                                    "instead of --course: a ground-truth heightmap YAML in the regions' frame "
+                                    "(e.g. a walk's --save-maps replan_NNNN.truth.heightmap.yaml)");
+  course_opt->excludes(truth_opt);
+  truth_opt->excludes(course_opt);
   cmd->add_option("--json", a->json, "also write the figures as JSON");
   cmd->add_option("--spacing", a->spacing_m, "foot-centre sampling inside each region, m");
   cmd->add_option("--coverage-spacing", a->coverage_spacing_m, "sampling of the truly steppable area, m");
@@ -185,14 +191,29 @@ void registerEvalRegions(CLI::App& app, Context& context) {
   addConfigOptions(*cmd, a->sources);
   cmd->callback([&context, a] {
     context.action = [a] {
+      if (a->course.empty() == a->truth.empty()) fail(ErrorCategory::Input, "eval regions needs one of --course or --truth");
       ConfigSources sources = a->sources;
-      sources.overrides.push_back("sim.course=" + a->course);
-      sources.overrides.push_back(fmt::format("sim.seed={}", a->seed));
+      if (!a->course.empty()) {
+        sources.overrides.push_back("sim.course=" + a->course);
+        sources.overrides.push_back(fmt::format("sim.seed={}", a->seed));
+      }
       const Config cfg = loadConfig(sources);
       if (!(a->spacing_m > 0) || !(a->coverage_spacing_m > 0) || a->yaw_samples < 1)
         fail(ErrorCategory::Input, "--spacing and --coverage-spacing must be positive and --yaw-samples >= 1");
       const RegionSet regions = io::readRegions(a->regions);
-      const sim::World world(sim::loadCourse(cfg.sim.course, configDirectory() / "courses", cfg.sim.seed, cfg.sim.difficulty, cfg.robot));
+      std::optional<sim::World> world;
+      terrain::GroundTruthQuery truth;
+      Eigen::Vector4d coverage_box;
+      if (!a->course.empty()) {
+        world.emplace(sim::loadCourse(cfg.sim.course, configDirectory() / "courses", cfg.sim.seed, cfg.sim.difficulty, cfg.robot));
+        truth = courseTruth(*world);
+        coverage_box = world->course().extent;
+      } else {
+        auto raster = std::make_shared<const Heightmap>(io::readHeightmap(a->truth));
+        const GridGeometry& g = raster->geometry;
+        coverage_box = Eigen::Vector4d(g.xMin(), g.xMax(), g.yMin(), g.yMax());
+        truth = terrain::rasterTruth(raster, cfg.terrain.ground_height_m, cfg.terrain.ground_tolerance_m);
+      }
       terrain::RegionEvalOptions opt;
       opt.sample_spacing_m = a->spacing_m;
       opt.coverage_spacing_m = a->coverage_spacing_m;
@@ -203,8 +224,8 @@ void registerEvalRegions(CLI::App& app, Context& context) {
       opt.heading_rad = cfg.terrain.course_heading_rad;
       opt.yaw_half_range_rad = cfg.terrain.yaw_half_range_rad;
       opt.coverage_includes_floor = a->include_floor;
-      opt.coverage_box = world.course().extent;
-      const auto e = terrain::evaluateRegions(regions, courseTruth(world), terrain::contactPatch(cfg.robot.foot), opt);
+      opt.coverage_box = coverage_box;
+      const auto e = terrain::evaluateRegions(regions, truth, terrain::contactPatch(cfg.robot.foot), opt);
       Json j = {{"regions", regions.regions.size()},
                 {"foot_centre_area_m2", e.foot_centre_area_m2},
                 {"unsupported_area_m2", e.unsupported_area_m2},

@@ -104,6 +104,30 @@ bool footSupported(const GroundTruthQuery& truth, const ConvexPolygon2& patch, d
   return supportedAt(truth, patchSamples(patch, options, options.edge_tolerance_m), x, y, yaw, region_plane, options);
 }
 
+GroundTruthQuery rasterTruth(std::shared_ptr<const Heightmap> truth, double floor_height_m, double floor_tolerance_m) {
+  if (!truth) fail(ErrorCategory::Input, "region evaluation: no ground-truth raster");
+  const bool has_normals = truth->normal_x.size() != 0 && truth->normal_y.size() != 0 && truth->normal_z.size() != 0;
+  const double cos_level = std::cos(degToRad(5.0));
+  return [truth, has_normals, floor_height_m, floor_tolerance_m, cos_level](double x, double y) -> std::optional<GroundTruthSurface> {
+    const auto cell = truth->geometry.cellAt(x, y);
+    if (!cell) return std::nullopt;
+    const int r = cell->x(), c = cell->y();
+    const float z = truth->height(r, c);
+    if (!std::isfinite(z)) return std::nullopt;
+    Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+    if (has_normals) {
+      const Eigen::Vector3d m(truth->normal_x(r, c), truth->normal_y(r, c), truth->normal_z(r, c));
+      if (m.allFinite() && m.norm() > 0.5) n = m.normalized();
+    }
+    const Eigen::Vector2d centre = truth->geometry.cellCenter(r, c);
+    GroundTruthSurface s;
+    s.surface_id = r * truth->geometry.cols + c;
+    s.plane = Plane::fromPointNormal(Eigen::Vector3d(centre.x(), centre.y(), z), n).orientedUp();
+    s.is_floor = std::abs(z - floor_height_m) <= floor_tolerance_m && std::abs(s.plane.normal.z()) >= cos_level;
+    return s;
+  };
+}
+
 RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& truth, const ConvexPolygon2& patch,
                               const RegionEvalOptions& opt) {
   if (!truth) fail(ErrorCategory::Input, "region evaluation needs a ground-truth query");

@@ -1,5 +1,11 @@
+#include <cmath>
+#include <memory>
+
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "footfall/core/angles.hpp"
+#include "footfall/core/error.hpp"
 #include "footfall/terrain/block_field.hpp"
 #include "terrain/terrain_test_util.hpp"
 
@@ -89,4 +95,53 @@ TEST(Course, ThreadCountDoesNotChangeTheResult) {
       EXPECT_EQ(many.region_segment[i], one.region_segment[i]);
     }
   }
+}
+
+// A walk's --save-maps truth is a raster, not the analytic course: judged against it, the same
+// regions get the same verdicts (to the raster's one cell), and a tilt of the truth shows as the
+// plane error it is.
+TEST(Evaluation, ARasterTruthJudgesRegionsLikeTheAnalyticOne) {
+  const ConvexPolygon2 patch = contactPatch(FootConfig{});
+  const CourseRun c = runCourse(1);  // flat and 15 deg tilted rows
+  auto raster = std::make_shared<Heightmap>(c.map);
+  raster->normal_x = raster->normal_y = raster->normal_z = GridLayer::Constant(c.map.geometry.rows, c.map.geometry.cols, NAN);
+  for (int r = 0; r < c.map.geometry.rows; ++r)
+    for (int col = 0; col < c.map.geometry.cols; ++col) {
+      const Eigen::Vector2d p = c.map.geometry.cellCenter(r, col);
+      if (const auto s = c.field.surfaceAt(p.x(), p.y())) {
+        raster->normal_x(r, col) = static_cast<float>(s->plane.normal.x());
+        raster->normal_y(r, col) = static_cast<float>(s->plane.normal.y());
+        raster->normal_z(r, col) = static_cast<float>(s->plane.normal.z());
+      }
+    }
+  RegionEvalOptions opt;
+  opt.sample_spacing_m = 0.02;
+  opt.yaw_samples = 5;
+  opt.edge_tolerance_m = opt.gap_tolerance_m = 0.01;
+  opt.coverage_box = Eigen::Vector4d(0.0, 2.4, -0.4, 0.4);
+  opt.coverage_spacing_m = 0.02;
+  const auto analytic = evaluateRegions(c.inner.regions, c.field.query(), patch, opt);
+  const auto rastered = evaluateRegions(c.inner.regions, rasterTruth(raster, 0.0, 0.02), patch, opt);
+  EXPECT_EQ(rastered.unsupported_area_m2, 0.0);
+  EXPECT_NEAR(rastered.coverage, analytic.coverage, 0.05);
+  EXPECT_LT(rastered.max_normal_error_deg, 0.1);
+  EXPECT_LT(rastered.max_height_error_m, 0.005);
+  ASSERT_GT(rastered.foot_centre_area_m2, 0.1);
+
+  // The truth's normals turned 3 deg about x: every region is 3 deg off, beyond the controller's
+  // 2 deg, so nothing it allows is supported any more.
+  const Eigen::AngleAxisd turn(3.0 * kPi / 180.0, Eigen::Vector3d::UnitX());
+  for (int r = 0; r < raster->geometry.rows; ++r)
+    for (int col = 0; col < raster->geometry.cols; ++col) {
+      Eigen::Vector3d n(raster->normal_x(r, col), raster->normal_y(r, col), raster->normal_z(r, col));
+      if (!n.allFinite()) continue;
+      n = turn * n;
+      raster->normal_x(r, col) = static_cast<float>(n.x());
+      raster->normal_y(r, col) = static_cast<float>(n.y());
+      raster->normal_z(r, col) = static_cast<float>(n.z());
+    }
+  const auto turned = evaluateRegions(c.inner.regions, rasterTruth(raster, 0.0, 0.02), patch, opt);
+  EXPECT_NEAR(turned.max_normal_error_deg, 3.0, 0.2);
+  EXPECT_GT(turned.unsupported_fraction, 0.99);
+  EXPECT_THROW(rasterTruth(nullptr, 0.0, 0.02), Error);
 }

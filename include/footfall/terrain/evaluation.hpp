@@ -7,11 +7,13 @@
 // raster): at (x, y) the top surface there, its id (one id per planar face) and its plane.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "footfall/core/heightmap.hpp"
 #include "footfall/core/plane.hpp"
 #include "footfall/core/polygon.hpp"
 #include "footfall/core/region.hpp"
@@ -77,6 +79,12 @@ struct RegionSetEval {
 /// under the patch centre) within normal_tolerance_deg and height_tolerance_m.
 bool footSupported(const GroundTruthQuery& truth, const ConvexPolygon2& patch, double x, double y, double yaw,
                    const Plane* region_plane, const RegionEvalOptions& options);
+
+/// Ground truth from a raster (e.g. a walk's `--save-maps` truth beside the map the planner
+/// saw): at (x, y) the plane through the cell's height with the cell's normal layer (up where it
+/// has none), one id per cell; cells within floor_tolerance_m of floor_height_m and within 5 deg
+/// of level are floor. nullopt off the grid and on unknown cells.
+GroundTruthQuery rasterTruth(std::shared_ptr<const Heightmap> truth, double floor_height_m, double floor_tolerance_m);
 
 RegionSetEval evaluateRegions(const RegionSet& regions, const GroundTruthQuery& truth, const ConvexPolygon2& patch,
                               const RegionEvalOptions& options);
