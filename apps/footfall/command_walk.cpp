@@ -1,6 +1,7 @@
 // footfall walk: the main job — a closed-loop walk over a simulated course.
 
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -86,7 +87,14 @@ int runWalk(const WalkArgs& args) {
   options.config = config;
   options.perception = args.perception;
   if (!args.goal.empty()) options.goal = parseGoal(args.goal);
-  options.maps_dir = args.save_maps;
+  if (!args.save_maps.empty()) {
+    // The run folder is written in one piece at the end: a maps folder inside it would block that.
+    const auto maps = std::filesystem::weakly_canonical(args.save_maps), out = std::filesystem::weakly_canonical(args.out);
+    const auto rel = maps.lexically_relative(out);
+    if (!rel.empty() && *rel.begin() != "..")
+      fail(ErrorCategory::Input, "--save-maps '{}' must not be inside the output folder '{}'", args.save_maps, args.out);
+    options.maps_dir = args.save_maps;
+  }
 
   const double length_m = std::max(0.1, course.goal_x_m - course.start_xy.x());
   ProgressBar bar(fmt::format("walk {} ({})", course.name, args.perception), static_cast<std::size_t>(std::ceil(length_m * 100)));

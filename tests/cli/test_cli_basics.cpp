@@ -56,3 +56,17 @@ TEST(Cli, ConfigErrorsExitTwoAndNameTheProblem) {
   EXPECT_EQ(robot.exit_code, 2);
   EXPECT_NE(robot.err.find("nosuchbot"), std::string::npos);
 }
+
+TEST(Cli, WalkRefusesAMapsFolderInsideTheRunFolderAndWithBatch) {
+  const auto dir = footfall::test::tempDir("cli-save-maps");
+  const std::string out = (dir / "run").string();
+  const auto inside = runCli("walk --out \"" + out + "\" --save-maps \"" + out + "/maps\"");
+  EXPECT_EQ(inside.exit_code, 2);
+  EXPECT_EQ(countLines(inside.err), 1) << inside.err;
+  EXPECT_NE(inside.err.find("--save-maps"), std::string::npos) << inside.err;
+  const auto batch = runCli("walk --batch --out \"" + out + "\" --save-maps \"" + (dir / "maps").string() + "\"");
+  EXPECT_EQ(batch.exit_code, 2);
+  EXPECT_NE(batch.err.find("--batch"), std::string::npos) << batch.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "maps"));
+}
