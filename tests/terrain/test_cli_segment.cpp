@@ -92,3 +92,37 @@ TEST(Cli, EvalRegionsOnASimulatedCourse) {
   r = test::runCli("eval regions \"" + (dir / "regions.json").string() + "\" --course no-such-course");
   EXPECT_EQ(r.exit_code, 2);
 }
+
+TEST(Cli, EvalRegionsAgainstAGroundTruthRasterAndItsBadInput) {
+  const auto dir = test::tempDir("cli-eval-truth");
+  auto r = test::runCli("sim heightmap --course flat --out \"" + (dir / "gt").string() + "\" --resolution 0.02");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string map = (dir / "gt" / "heightmap.yaml").string(), regions = (dir / "regions.json").string();
+  r = test::runCli("segment \"" + map + "\" --out \"" + regions + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The course's own raster as the truth: the same verdicts as the analytic course.
+  r = test::runCli("eval regions \"" + regions + "\" --truth \"" + map + "\" --include-floor --coverage-spacing 0.1 --spacing 0.05 --json \"" +
+                   (dir / "eval.json").string() + "\"");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "eval.json");
+  const Json j = Json::parse(in);
+  EXPECT_EQ(j.at("unsupported_area_m2").get<double>(), 0.0);
+  EXPECT_GE(j.at("coverage").get<double>(), 0.8);
+  EXPECT_LT(j.at("max_normal_error_deg").get<double>(), 1.0);
+  EXPECT_LT(j.at("max_height_error_m").get<double>(), 0.005);
+
+  const auto neither = test::runCli("eval regions \"" + regions + "\"");
+  EXPECT_EQ(neither.exit_code, 2);
+  EXPECT_EQ(test::countLines(neither.err), 1) << neither.err;
+  EXPECT_NE(neither.err.find("--truth"), std::string::npos) << neither.err;
+  const auto both = test::runCli("eval regions \"" + regions + "\" --course flat --truth \"" + map + "\"");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_EQ(test::countLines(both.err), 1) << both.err;
+  const auto missing = test::runCli("eval regions \"" + regions + "\" --truth \"" + (dir / "none.yaml").string() + "\"");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("none.yaml"), std::string::npos) << missing.err;
+  std::ofstream(dir / "bad.yaml") << "footfall_heightmap: [not, a, map\n";
+  const auto malformed = test::runCli("eval regions \"" + regions + "\" --truth \"" + (dir / "bad.yaml").string() + "\"");
+  EXPECT_EQ(malformed.exit_code, 2);
+  EXPECT_EQ(test::countLines(malformed.err), 1) << malformed.err;
+}
