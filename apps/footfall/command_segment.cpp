@@ -17,6 +17,7 @@
 
 #include "cli.hpp"
 #include "footfall/autonomy/navigation.hpp"
+#include "footfall/closedloop/course_truth.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/json.hpp"
 #include "footfall/core/log.hpp"
@@ -147,19 +148,6 @@ void registerSegment(CLI::App& app, Context& context) {
   });
 }
 
-/// Ground truth of a simulated course as the point query the evaluation uses: the top face
-/// under (x, y) (one id per face), its plane oriented up.
-terrain::GroundTruthQuery courseTruth(const sim::World& world) {
-  const sim::RayScene* scene = &world.staticScene();
-  const sim::Face* first = world.staticFaces().data();
-  return [scene, first](double x, double y) -> std::optional<terrain::GroundTruthSurface> {
-    const auto s = sim::surfaceAt(*scene, x, y);
-    if (!s || !s->face) return std::nullopt;
-    return terrain::GroundTruthSurface{static_cast<int>(s->face - first), s->face->plane.orientedUp(),
-                                       s->face->kind == sim::SurfaceKind::Floor};
-  };
-}
-
 void registerEvalRegions(CLI::App& app, Context& context) {
   struct Args {
     ConfigSources sources;
@@ -206,7 +194,7 @@ void registerEvalRegions(CLI::App& app, Context& context) {
       Eigen::Vector4d coverage_box;
       if (!a->course.empty()) {
         world.emplace(sim::loadCourse(cfg.sim.course, configDirectory() / "courses", cfg.sim.seed, cfg.sim.difficulty, cfg.robot));
-        truth = courseTruth(*world);
+        truth = closedloop::courseTruth(*world);
         coverage_box = world->course().extent;
       } else {
         auto raster = std::make_shared<const Heightmap>(io::readHeightmap(a->truth));

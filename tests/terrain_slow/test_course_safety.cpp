@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "footfall/closedloop/course_truth.hpp"
 #include "footfall/footfall_config.hpp"
 #include "footfall/sim/course.hpp"
 #include "footfall/sim/reference_path.hpp"
@@ -46,13 +47,7 @@ CourseResult evaluateCourse(const CourseCase& cc, const Config& base) {
   tc.remove_ground = cc.remove_ground;
   tc.threads = 1;
   const SegmentationResult seg = segmentTerrain(map, tc, base.robot.foot);
-  const sim::RayScene* scene = &world.staticScene();
-  const sim::Face* first = world.staticFaces().data();
-  const GroundTruthQuery truth = [scene, first](double x, double y) -> std::optional<GroundTruthSurface> {
-    const auto s = sim::surfaceAt(*scene, x, y);
-    if (!s || !s->face) return std::nullopt;
-    return GroundTruthSurface{static_cast<int>(s->face - first), s->face->plane.orientedUp(), s->face->kind == sim::SurfaceKind::Floor};
-  };
+  const GroundTruthQuery truth = closedloop::courseTruth(world);
   RegionEvalOptions opt;
   opt.sample_spacing_m = 0.02;
   opt.yaw_samples = 3;
