@@ -29,6 +29,7 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("segment_half_width_m", segment_half_width_m, "segmentation window half width across the heading");
   v.field("plan_reach_m", plan_reach_m, "the planner sees regions within this distance of the stance");
   v.field("plan_yaw_window_rad", plan_yaw_window_rad, "... whose yaw interval comes this close to the heading");
+  v.field("plan_max_nodes", plan_max_nodes, "branch-and-bound nodes per replanning at most (with planning.search.max_nodes)");
 }
 
 void AutonomyConfig::validate() const {
@@ -49,6 +50,7 @@ void AutonomyConfig::validate() const {
     fail(ErrorCategory::Config, "autonomy.segment_half_width_m must be positive, got {}", segment_half_width_m);
   if (!(plan_reach_m > 0)) fail(ErrorCategory::Config, "autonomy.plan_reach_m must be positive, got {}", plan_reach_m);
   if (!(plan_yaw_window_rad >= 0)) fail(ErrorCategory::Config, "autonomy.plan_yaw_window_rad must be >= 0, got {}", plan_yaw_window_rad);
+  if (plan_max_nodes < 1) fail(ErrorCategory::Config, "autonomy.plan_max_nodes must be >= 1, got {}", plan_max_nodes);
   if (max_consecutive_failed_plans < 1) fail(ErrorCategory::Config, "autonomy.max_consecutive_failed_plans must be >= 1");
   if (max_steps_without_progress < 0) fail(ErrorCategory::Config, "autonomy.max_steps_without_progress must be >= 0");
   if (!(min_progress_m > 0)) fail(ErrorCategory::Config, "autonomy.min_progress_m must be positive, got {}", min_progress_m);

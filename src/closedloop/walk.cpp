@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "footfall/closedloop/lidar_perception.hpp"
@@ -66,6 +67,7 @@ autonomy::LoopStages makeLoopStages(const Config& config) {
     planning::PlanOptions options;
     options.robot = config.robot;
     options.config = config.planning;
+    options.config.search.max_nodes = std::min(config.planning.search.max_nodes, config.autonomy.plan_max_nodes);
     options.warm_start = request.previous;
     const planning::PlanResult r = planning::planFootsteps(problemOf(request), options);
     autonomy::PlanOutcome out;

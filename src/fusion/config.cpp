@@ -21,7 +21,8 @@ void FusionTrackingConfig::visitFields(ConfigVisitor& v) {
   v.field("prior_translation_sigma_m", prior_translation_sigma_m, "per-frame std of the state-estimator translation");
   v.field("prior_rotation_sigma_deg", prior_rotation_sigma_deg, "per-frame std of the state-estimator rotation");
   v.field("max_residual_rms_m", max_residual_rms_m, "failure gate: ICP residual RMS");
-  v.field("min_inlier_fraction", min_inlier_fraction, "failure gate: fraction of points with a correspondence");
+  v.field("min_inlier_fraction", min_inlier_fraction, "failure gate: fraction of the points landing on the model that agree with it");
+  v.field("min_model_overlap_fraction", min_model_overlap_fraction, "failure gate: fraction of the points that land on the model");
   v.field("min_condition", min_condition, "failure gate: ICP Hessian eigenvalue ratio (visual mode)");
   v.field("max_pose_jump_m", max_pose_jump_m, "failure gate: translation away from the prediction");
   v.field("max_pose_jump_deg", max_pose_jump_deg, "failure gate: rotation away from the prediction");
@@ -41,9 +42,10 @@ void FusionTrackingConfig::validate() const {
   if (!(photometric_sigma > 0)) fail(ErrorCategory::Config, "fusion.tracking.photometric_sigma must be positive");
   if (!(prior_translation_sigma_m > 0) || !(prior_rotation_sigma_deg > 0))
     fail(ErrorCategory::Config, "fusion.tracking prior sigmas must be positive");
-  if (!(max_residual_rms_m > 0) || !(min_inlier_fraction >= 0 && min_inlier_fraction < 1) || !(min_condition >= 0) ||
+  if (!(max_residual_rms_m > 0) || !(min_inlier_fraction >= 0 && min_inlier_fraction < 1) ||
+      !(min_model_overlap_fraction >= 0 && min_model_overlap_fraction < 1) || !(min_condition >= 0) ||
       !(max_pose_jump_m > 0) || !(max_pose_jump_deg > 0))
-    fail(ErrorCategory::Config, "fusion.tracking failure gates must be positive (min_inlier_fraction in [0, 1))");
+    fail(ErrorCategory::Config, "fusion.tracking failure gates must be positive (min_inlier_fraction, min_model_overlap_fraction in [0, 1))");
 }
 
 void FusionConfig::visitFields(ConfigVisitor& v) {

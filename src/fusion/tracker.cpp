@@ -141,7 +141,7 @@ void CameraTracker::Accumulator::clear() {
   H.setZero();
   b.setZero();
   r2 = photo_r2 = 0;
-  inliers = valid = photo_n = 0;
+  inliers = valid = overlap = photo_n = 0;
 }
 
 CameraTracker::CameraTracker(const FusionTrackingConfig& config, int threads) : config_(config) {
@@ -289,6 +289,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
           const Eigen::Vector3f& vm = L.model_vertex[m];
           const Eigen::Vector3f& nm = L.model_normal[m];
           if (!finite(vm.x()) || !finite(nm.x())) continue;
+          ++A.overlap;
           const Eigen::Vector3f diff = pw - vm;
           if (diff.norm() > max_dist) continue;
           if ((R * L.normal[i]).dot(nm) < cos_max) continue;
@@ -340,6 +341,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
     acc_[0].photo_r2 += acc_[k].photo_r2;
     acc_[0].inliers += acc_[k].inliers;
     acc_[0].valid += acc_[k].valid;
+    acc_[0].overlap += acc_[k].overlap;
     acc_[0].photo_n += acc_[k].photo_n;
   }
   acc_[0].H = acc_[0].H.selfadjointView<Eigen::Upper>();
@@ -399,7 +401,8 @@ TrackingResult CameraTracker::track(const FusionFrame& frame, const RaycastImage
   accumulate(0, T, T_ref, photometric);
   last = acc_[0];
   result.T_world_camera = T;
-  result.inlier_fraction = last.valid > 0 ? double(last.inliers) / last.valid : 0.0;
+  result.inlier_fraction = last.overlap > 0 ? double(last.inliers) / last.overlap : 0.0;
+  result.model_overlap_fraction = last.valid > 0 ? double(last.overlap) / last.valid : 0.0;
   result.residual_rms_m = last.inliers > 0 ? std::sqrt(last.r2 / last.inliers) : INFINITY;
   result.photometric_rms = last.photo_n > 0 ? std::sqrt(last.photo_r2 / last.photo_n) : 0.0;
   {
@@ -412,8 +415,11 @@ TrackingResult CameraTracker::track(const FusionFrame& frame, const RaycastImage
   }
   result.status = TrackingStatus::Tracked;
   const double jump_t = translationDistance(T, T_predicted), jump_r = rotationDistance(T, T_predicted) * 180 / M_PI;
-  if (result.inlier_fraction < config_.min_inlier_fraction)
-    result.failure = fmt::format("inlier fraction {:.2f} < {:.2f}", result.inlier_fraction, config_.min_inlier_fraction);
+  if (result.model_overlap_fraction < config_.min_model_overlap_fraction)
+    result.failure = fmt::format("model overlap {:.2f} < {:.2f}", result.model_overlap_fraction, config_.min_model_overlap_fraction);
+  else if (result.inlier_fraction < config_.min_inlier_fraction)
+    result.failure = fmt::format("inlier fraction {:.2f} < {:.2f} (points on the model: {:.0f}%)", result.inlier_fraction,
+                                 config_.min_inlier_fraction, 100.0 * result.model_overlap_fraction);
   else if (result.residual_rms_m > config_.max_residual_rms_m)
     result.failure = fmt::format("residual {:.4f} m > {:.4f} m", result.residual_rms_m, config_.max_residual_rms_m);
   else if (!use_prior && result.condition < config_.min_condition)

@@ -150,6 +150,49 @@ TEST(Tracking, PoseJumpFallsBackToThePrediction) {
   EXPECT_LT(translationDistance(r.tracking.T_world_camera, before), 1e-9);  // no prior: constant position
 }
 
+/// A model fused (at the true pose, 6 frames) from only the left `kept_columns` of the view,
+/// then the full view tracked against it, with the true pose as prior.
+FrameResult trackFullViewAgainstPartOfIt(int kept_columns) {
+  FusionPipeline pipe(trackingConfig("fused"));
+  const PinholeCamera cam = camera();
+  const Eigen::Isometry3d T0 = truePose(0);
+  const std::vector<float> full = renderDepth(blocksWithWalls(), cam, T0);
+  std::vector<float> part = full;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = kept_columns; u < cam.width; ++u) part[static_cast<std::size_t>(v) * cam.width + u] = NAN;
+  pipe.setInitialPose(T0);
+  for (int i = 0; i < 6; ++i) {
+    FusionFrame f = test::makeFrame(cam, part);
+    f.T_world_camera_prior = T0;
+    f.timestamp_s = i / 15.0;
+    pipe.process(f);
+  }
+  FusionFrame f = test::makeFrame(cam, full);
+  f.T_world_camera_prior = T0;
+  f.timestamp_s = 0.4;
+  return pipe.process(f);
+}
+
+TEST(Tracking, GroundTheModelHasNotSeenYetIsNoTrackingFailure) {
+  // Walking forward, the camera keeps seeing ground the model does not hold yet (or not in
+  // enough frames): points that land on no model surface neither confirm nor contradict the
+  // pose. Here the model holds only what the left half of the view saw (about a fifth of the
+  // full frame's points land on it, below the inlier-fraction gate if counted over all points).
+  const FrameResult r = trackFullViewAgainstPartOfIt(camera().width / 2);
+  EXPECT_EQ(r.tracking.status, TrackingStatus::Tracked) << r.tracking.failure;
+  EXPECT_LT(r.tracking.model_overlap_fraction, 0.25);
+  EXPECT_GT(r.tracking.inlier_fraction, 0.8);
+  EXPECT_LT(translationDistance(r.tracking.T_world_camera, truePose(0)), 0.01);
+}
+
+TEST(Tracking, TooLittleOfTheViewOnTheModelFallsBack) {
+  // A model of the left tenth of the view: too few of the points land on it to trust a pose.
+  const FrameResult r = trackFullViewAgainstPartOfIt(camera().width / 10);
+  EXPECT_LT(r.tracking.model_overlap_fraction, 0.05);
+  EXPECT_EQ(r.tracking.status, TrackingStatus::Fallback);
+  EXPECT_EQ(trackingGateName(r.tracking.failure), "model overlap") << r.tracking.failure;
+}
+
 TEST(Pipeline, SkipsEmptyFramesAndPriorJumps) {
   FusionConfig cfg = trackingConfig("fused");
   FusionPipeline pipe(cfg);

@@ -64,6 +64,12 @@ struct AutonomyConfig {
   /// ... and whose yaw interval comes within this of the heading (a region offered only for a
   /// foot turned across the course cannot be used by a plan that walks along it).
   double plan_yaw_window_rad = 0.7853981633974483;  // pi/4
+  /// Branch-and-bound nodes per replanning at most (the smaller of this and
+  /// planning.search.max_nodes): the best certified-feasible plan found by then is used. A node
+  /// budget, unlike a time limit, bounds the latency without making a walk on the simulated clock
+  /// depend on the machine's load. Most replannings need under 400 nodes; one uneven-gaps plan
+  /// took 15241 nodes (342 ms) to certify a plan no better than the one it had found early.
+  int plan_max_nodes = 3000;
 
   void visitFields(ConfigVisitor& v);
   void validate() const;

@@ -30,7 +30,12 @@ struct FusionTrackingConfig {
   double prior_rotation_sigma_deg = 1.0;
   // Failure gates: a frame failing any falls back to the kinematic prediction.
   double max_residual_rms_m = 0.03;
+  /// Of the points that land on the model surface (raycast from the last pose), the fraction
+  /// that agree with it (distance and normal gates). Points landing where the model has no
+  /// surface yet (ground ahead not yet seen in enough frames, far floor past the window) do not
+  /// count: over all points this gate failed 40% of a walk's frames.
   double min_inlier_fraction = 0.25;
+  double min_model_overlap_fraction = 0.05;  ///< the fraction of the points that land on the model at least
   double min_condition = 1e-5;  ///< smallest / largest eigenvalue of the normalised ICP Hessian
   double max_pose_jump_m = 0.15;
   double max_pose_jump_deg = 10.0;

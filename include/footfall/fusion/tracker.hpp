@@ -34,7 +34,11 @@ struct TrackingResult {
   std::string failure;  ///< which gate failed (empty when tracked)
   double residual_rms_m = 0;   ///< point-to-plane RMS of the inliers at the finest level
   double photometric_rms = 0;  ///< intensity RMS at the finest level (0 without the term)
-  double inlier_fraction = 0;  ///< ICP correspondences / valid points at the finest level
+  /// ICP correspondences / valid points that land on the model at the finest level (points
+  /// projecting where the model has no surface, e.g. ground not yet seen often enough, neither
+  /// confirm nor contradict the pose).
+  double inlier_fraction = 0;
+  double model_overlap_fraction = 0;  ///< valid points that land on the model / valid points
   double condition = 0;        ///< smallest / largest eigenvalue of the ICP Hessian
   int iterations = 0;
 };
@@ -79,7 +83,7 @@ class CameraTracker {
     Eigen::Matrix<double, 6, 6> H;
     Eigen::Matrix<double, 6, 1> b;
     double r2 = 0, photo_r2 = 0;
-    int inliers = 0, valid = 0, photo_n = 0;
+    int inliers = 0, valid = 0, overlap = 0, photo_n = 0;
     void clear();
   };
   void buildModelPyramid(const RaycastImages& model, const std::vector<float>& model_intensity);
