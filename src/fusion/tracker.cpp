@@ -262,79 +262,88 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
   const double inv_s2 = 1.0 / (sigma * sigma);
   const double ps = config_.photometric_sigma, p_huber = 2 * ps;
   const double p_weight = config_.photometric_weight / (ps * ps);
-  std::atomic<int> next_row{0};
   const int rows_total = photometric ? 2 * h : h;
+  // Sums per fixed chunk of rows, added in chunk order: the same floating-point result whichever
+  // worker takes which chunk (a walk on the simulated clock must be reproducible).
+  constexpr int kChunkRows = 16;
+  const int chunks = (rows_total + kChunkRows - 1) / kChunkRows;
+  if (static_cast<int>(acc_.size()) < chunks) acc_.resize(static_cast<std::size_t>(chunks));  // first frames only
+  std::atomic<int> next_chunk{0};
 
-  auto work = [&](int worker) {
-    Accumulator& A = acc_[worker];
-    A.clear();
+  auto work = [&](int) {
     for (;;) {
-      const int row = next_row.fetch_add(1, std::memory_order_relaxed);
-      if (row >= rows_total) break;
-      if (row < h) {
-        // Point-to-plane ICP: current point -> model surface seen from the reference pose.
-        const int v = row;
-        for (int u = 0; u < w; ++u) {
-          const std::size_t i = std::size_t(v) * w + u;
-          const Eigen::Vector3f& pc = L.vertex[i];
-          if (!finite(pc.z()) || !finite(L.normal[i].x())) continue;
-          ++A.valid;
-          const Eigen::Vector3f pw = R * pc + t;
-          const Eigen::Vector3f pr = T_ref_inv * pw;
-          if (pr.z() <= 0) continue;
-          const int mu = roundToInt(fx * pr.x() / pr.z() + cx);
-          const int mv = roundToInt(fy * pr.y() / pr.z() + cy);
-          if (mu < 0 || mv < 0 || mu >= w || mv >= h) continue;
-          const std::size_t m = std::size_t(mv) * w + mu;
-          const Eigen::Vector3f& vm = L.model_vertex[m];
-          const Eigen::Vector3f& nm = L.model_normal[m];
-          if (!finite(vm.x()) || !finite(nm.x())) continue;
-          ++A.overlap;
-          const Eigen::Vector3f diff = pw - vm;
-          if (diff.norm() > max_dist) continue;
-          if ((R * L.normal[i]).dot(nm) < cos_max) continue;
-          const double r = nm.dot(diff);
-          const Eigen::Vector3d pwd = pw.cast<double>(), nmd = nm.cast<double>();
-          Eigen::Matrix<double, 6, 1> J;
-          J.head<3>() = nmd;
-          J.tail<3>() = pwd.cross(nmd);
-          const double wgt = (std::abs(r) <= huber ? 1.0 : huber / std::abs(r)) * inv_s2;
-          addOuterUpper(A.H, J, wgt);
-          A.b += J * (wgt * r);
-          A.r2 += r * r;
-          ++A.inliers;
-        }
-      } else {
-        // Photometric: reference pixel with model depth, re-projected into the current image.
-        const int v = row - h;
-        for (int u = 0; u < w; ++u) {
-          const std::size_t i = std::size_t(v) * w + u;
-          const Eigen::Vector3f& vm = L.model_vertex[i];
-          if (!finite(vm.x())) continue;
-          const Eigen::Vector3f pc = T_inv * vm;
-          if (pc.z() <= 0.05f) continue;
-          const float iz = 1.0f / pc.z();
-          const float cu = fx * pc.x() * iz + cx, cv = fy * pc.y() * iz + cy;
-          float I, gu, gv;
-          if (!sampleBilinear(L, cu, cv, I, gu, gv)) continue;
-          const double r = I - L.model_intensity[i];
-          // d pixel / d p_c, then d p_c / d xi for T <- exp(xi) T: dp_c = -R^T drho + R^T [p_w]x dphi.
-          const Eigen::RowVector3d g(gu * fx * iz, gv * fy * iz, -(gu * fx * pc.x() + gv * fy * pc.y()) * iz * iz);
-          const Eigen::RowVector3d gRt = g * T.linear().transpose();
-          Eigen::Matrix<double, 6, 1> J;
-          J.head<3>() = -gRt.transpose();
-          J.tail<3>() = (gRt * skew(vm.cast<double>())).transpose();
-          const double wgt = (std::abs(r) <= p_huber ? 1.0 : p_huber / std::abs(r)) * p_weight;
-          addOuterUpper(A.H, J, wgt);
-          A.b += J * (wgt * r);
-          A.photo_r2 += r * r;
-          ++A.photo_n;
+      const int chunk = next_chunk.fetch_add(1, std::memory_order_relaxed);
+      if (chunk >= chunks) break;
+      Accumulator& A = acc_[static_cast<std::size_t>(chunk)];
+      A.clear();
+      const int row_end = std::min(rows_total, (chunk + 1) * kChunkRows);
+      for (int row = chunk * kChunkRows; row < row_end; ++row) {
+        if (row < h) {
+          // Point-to-plane ICP: current point -> model surface seen from the reference pose.
+          const int v = row;
+          for (int u = 0; u < w; ++u) {
+            const std::size_t i = std::size_t(v) * w + u;
+            const Eigen::Vector3f& pc = L.vertex[i];
+            if (!finite(pc.z()) || !finite(L.normal[i].x())) continue;
+            ++A.valid;
+            const Eigen::Vector3f pw = R * pc + t;
+            const Eigen::Vector3f pr = T_ref_inv * pw;
+            if (pr.z() <= 0) continue;
+            const int mu = roundToInt(fx * pr.x() / pr.z() + cx);
+            const int mv = roundToInt(fy * pr.y() / pr.z() + cy);
+            if (mu < 0 || mv < 0 || mu >= w || mv >= h) continue;
+            const std::size_t m = std::size_t(mv) * w + mu;
+            const Eigen::Vector3f& vm = L.model_vertex[m];
+            const Eigen::Vector3f& nm = L.model_normal[m];
+            if (!finite(vm.x()) || !finite(nm.x())) continue;
+            ++A.overlap;
+            const Eigen::Vector3f diff = pw - vm;
+            if (diff.norm() > max_dist) continue;
+            if ((R * L.normal[i]).dot(nm) < cos_max) continue;
+            const double r = nm.dot(diff);
+            const Eigen::Vector3d pwd = pw.cast<double>(), nmd = nm.cast<double>();
+            Eigen::Matrix<double, 6, 1> J;
+            J.head<3>() = nmd;
+            J.tail<3>() = pwd.cross(nmd);
+            const double wgt = (std::abs(r) <= huber ? 1.0 : huber / std::abs(r)) * inv_s2;
+            addOuterUpper(A.H, J, wgt);
+            A.b += J * (wgt * r);
+            A.r2 += r * r;
+            ++A.inliers;
+          }
+        } else {
+          // Photometric: reference pixel with model depth, re-projected into the current image.
+          const int v = row - h;
+          for (int u = 0; u < w; ++u) {
+            const std::size_t i = std::size_t(v) * w + u;
+            const Eigen::Vector3f& vm = L.model_vertex[i];
+            if (!finite(vm.x())) continue;
+            const Eigen::Vector3f pc = T_inv * vm;
+            if (pc.z() <= 0.05f) continue;
+            const float iz = 1.0f / pc.z();
+            const float cu = fx * pc.x() * iz + cx, cv = fy * pc.y() * iz + cy;
+            float I, gu, gv;
+            if (!sampleBilinear(L, cu, cv, I, gu, gv)) continue;
+            const double r = I - L.model_intensity[i];
+            // d pixel / d p_c, then d p_c / d xi for T <- exp(xi) T: dp_c = -R^T drho + R^T [p_w]x dphi.
+            const Eigen::RowVector3d g(gu * fx * iz, gv * fy * iz, -(gu * fx * pc.x() + gv * fy * pc.y()) * iz * iz);
+            const Eigen::RowVector3d gRt = g * T.linear().transpose();
+            Eigen::Matrix<double, 6, 1> J;
+            J.head<3>() = -gRt.transpose();
+            J.tail<3>() = (gRt * skew(vm.cast<double>())).transpose();
+            const double wgt = (std::abs(r) <= p_huber ? 1.0 : p_huber / std::abs(r)) * p_weight;
+            addOuterUpper(A.H, J, wgt);
+            A.b += J * (wgt * r);
+            A.photo_r2 += r * r;
+            ++A.photo_n;
+          }
         }
       }
     }
   };
   pool_->forEachWorker(work);
-  for (std::size_t k = 1; k < acc_.size(); ++k) {
+  if (chunks == 0) acc_[0].clear();
+  for (std::size_t k = 1; k < static_cast<std::size_t>(chunks); ++k) {
     acc_[0].H += acc_[k].H;
     acc_[0].b += acc_[k].b;
     acc_[0].r2 += acc_[k].r2;

@@ -128,6 +128,36 @@ TEST(Tracking, PhotometricTermConstrainsAFlatTexturedFloor) {
   EXPECT_LT(with.ate_rmse, 0.015);
 }
 
+TEST(Tracking, TwoThreadsGiveTheSamePosesOnEveryRun) {
+  // The walking loop's simulated clock promises identical walks for one seed: the tracker's
+  // sums over the image must not depend on which worker took which rows.
+  FusionConfig cfg = trackingConfig("fused");
+  cfg.threads = 2;
+  const PinholeCamera cam = camera();
+  const SyntheticScene scene = blocksScene();
+  auto run = [&] {
+    FusionPipeline pipe(cfg);
+    std::vector<Eigen::Matrix4d> poses;
+    Eigen::Isometry3d drift = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 12; ++i) {
+      const auto depth = renderDepth(scene, cam, truePose(i));
+      FusionFrame f = test::makeFrame(cam, depth);
+      f.timestamp_s = i / 15.0;
+      f.T_world_camera_prior = drift * truePose(i);
+      if (i == 0) pipe.setInitialPose(truePose(0));
+      poses.push_back(pipe.process(f).tracking.T_world_camera.matrix());
+      drift = poseFromXYZRPY(0.003, 0, 0, 0, 0, 0.05 * M_PI / 180) * drift;
+    }
+    return poses;
+  };
+  const auto first = run();
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    const auto again = run();
+    ASSERT_EQ(again.size(), first.size());
+    for (std::size_t i = 0; i < first.size(); ++i) EXPECT_TRUE(again[i] == first[i]) << "frame " << i << ", repeat " << repeat;
+  }
+}
+
 TEST(Tracking, PoseJumpFallsBackToThePrediction) {
   FusionConfig cfg = trackingConfig("visual");
   FusionPipeline pipe(cfg);
