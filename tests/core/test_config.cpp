@@ -125,6 +125,10 @@ TEST(Config, WrongTypesAndInvalidValues) {
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("section.key=value"), std::string::npos);
   s.overrides = {"robot.step.width_min_m=0.5"};
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("width_min_m"), std::string::npos);
+  s.overrides = {"autonomy.plan_max_nodes=0"};
+  EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("autonomy.plan_max_nodes must be >= 1"), std::string::npos);
+  s.overrides = {"fusion.tracking.min_model_overlap_fraction=1.5"};
+  EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("min_model_overlap_fraction"), std::string::npos);
 }
 
 TEST(Config, EmptyFileKeepsDefaultsAndMissingFileIsInputError) {

@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -74,6 +75,21 @@ TEST(Cli, SegmentBadInputIsAClearError) {
   EXPECT_NE(r.err.find("max_slope_deg"), std::string::npos) << r.err;
 }
 
+namespace {
+
+/// The verdicts of `eval regions --json` on the flat course's ground-truth regions: safe, covering,
+/// on the true plane.
+void expectExactRegionsOfTheFlatCourse(const std::filesystem::path& eval_json) {
+  std::ifstream in(eval_json);
+  const Json j = Json::parse(in);
+  EXPECT_EQ(j.at("unsupported_area_m2").get<double>(), 0.0);
+  EXPECT_GE(j.at("coverage").get<double>(), 0.8);
+  EXPECT_LT(j.at("max_normal_error_deg").get<double>(), 1.0);
+  EXPECT_LT(j.at("max_height_error_m").get<double>(), 0.005);
+}
+
+}  // namespace
+
 TEST(Cli, EvalRegionsOnASimulatedCourse) {
   const auto dir = test::tempDir("cli-eval-regions");
   auto r = test::runCli("sim heightmap --course flat --out \"" + (dir / "gt").string() + "\" --resolution 0.02");
@@ -83,12 +99,7 @@ TEST(Cli, EvalRegionsOnASimulatedCourse) {
   r = test::runCli("eval regions \"" + (dir / "regions.json").string() + "\" --course flat --include-floor --coverage-spacing 0.1 --spacing 0.05 --json \"" +
                    (dir / "eval.json").string() + "\"");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::ifstream in(dir / "eval.json");
-  const Json j = Json::parse(in);
-  EXPECT_EQ(j.at("unsupported_area_m2").get<double>(), 0.0);
-  EXPECT_GE(j.at("coverage").get<double>(), 0.8);
-  EXPECT_LT(j.at("max_normal_error_deg").get<double>(), 1.0);
-  EXPECT_LT(j.at("max_height_error_m").get<double>(), 0.005);
+  expectExactRegionsOfTheFlatCourse(dir / "eval.json");
   r = test::runCli("eval regions \"" + (dir / "regions.json").string() + "\" --course no-such-course");
   EXPECT_EQ(r.exit_code, 2);
 }
@@ -104,12 +115,7 @@ TEST(Cli, EvalRegionsAgainstAGroundTruthRasterAndItsBadInput) {
   r = test::runCli("eval regions \"" + regions + "\" --truth \"" + map + "\" --include-floor --coverage-spacing 0.1 --spacing 0.05 --json \"" +
                    (dir / "eval.json").string() + "\"");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  std::ifstream in(dir / "eval.json");
-  const Json j = Json::parse(in);
-  EXPECT_EQ(j.at("unsupported_area_m2").get<double>(), 0.0);
-  EXPECT_GE(j.at("coverage").get<double>(), 0.8);
-  EXPECT_LT(j.at("max_normal_error_deg").get<double>(), 1.0);
-  EXPECT_LT(j.at("max_height_error_m").get<double>(), 0.005);
+  expectExactRegionsOfTheFlatCourse(dir / "eval.json");
 
   const auto neither = test::runCli("eval regions \"" + regions + "\"");
   EXPECT_EQ(neither.exit_code, 2);
