@@ -24,6 +24,8 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("vantage_backoff_m", vantage_backoff_m, "how far to back away from a dead end");
   v.field("max_vantage_backoffs", max_vantage_backoffs, "back-offs per dead end");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
+  v.field("perception_while_planning", perception_while_planning,
+          "simulated clock: keep the simulated perception running while a replanning runs (off: the replanning runs alone; results are the same)");
   v.field("start_ground_prior_radius_m", start_ground_prior_radius_m, "unobserved ground this close to the start feet is their plane");
   v.field("segment_behind_m", segment_behind_m, "segmentation window starts this far behind the stance");
   v.field("segment_half_width_m", segment_half_width_m, "segmentation window half width across the heading");

@@ -380,7 +380,10 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         return replan(stages, snapshot, predicted, side, &previous, course_line_origin, options, *result.profiler, liftoff_wall, goal);
       });
       const double t_land = robot.touchdownTime();
-      worker.advanceTo(t_land);  // perception keeps running while planning
+      // Perception keeps running while planning (on the simulated clock only if asked: there it
+      // would be the simulator's renderer, unthrottled, that the replanning competes with).
+      const bool overlap = cfg.realtime || cfg.perception_while_planning;
+      if (overlap) worker.advanceTo(t_land);
 
       ReplanEvent ev;
       if (cfg.realtime) {
@@ -399,7 +402,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
         }
       } else {
         ev = pending.get();
-        waitForPerception(t_land);
+        waitForPerception(t_land);  // advances perception to touchdown if it was not running
       }
       ev.time_s = t;
       ev.executed_steps = static_cast<int>(result.steps.size());

@@ -359,6 +359,40 @@ TEST(WalkingLoop, DeterministicAcrossRuns) {
   EXPECT_DOUBLE_EQ(ra.sim_time_s, rb.sim_time_s);
 }
 
+// On the simulated clock a replanning runs alone: perception (the simulator's renderer, stereo
+// and fusion in a walk) waits until it is done, so latency_ms measures the replanning. Asked to,
+// perception keeps running meanwhile; the steps are the same either way.
+TEST(WalkingLoop, OnTheSimulatedClockPerceptionWaitsWhileAReplanningRuns) {
+  std::vector<WalkResult> results;
+  for (const bool overlap : {false, true}) {
+    ExactRobot robot;
+    FakePerception perception;
+    LoopStages s = stages();
+    int moved = 0, liftoff_replans = 0;  // the plan stage runs on one thread at a time
+    s.plan = [&](const PlanRequest& req) {
+      const double before = perception.currentTime();
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (req.previous) {  // a liftoff's replanning (the first plan is made standing)
+        ++liftoff_replans;
+        if (perception.currentTime() != before) ++moved;
+      }
+      return greedyPlan(req);
+    };
+    WalkOptions o = fastOptions();
+    o.autonomy.perception_while_planning = overlap;
+    results.push_back(runWalkingLoop(robot, perception, s, o));
+    ASSERT_GT(liftoff_replans, 4);
+    if (overlap)
+      EXPECT_GT(moved, 0) << "perception ran meanwhile";
+    else
+      EXPECT_EQ(moved, 0) << "perception advanced during " << moved << " of " << liftoff_replans << " replannings";
+  }
+  ASSERT_EQ(results[0].steps.size(), results[1].steps.size());
+  for (std::size_t i = 0; i < results[0].steps.size(); ++i)
+    EXPECT_EQ(results[0].steps[i].landed.position, results[1].steps[i].landed.position);
+  EXPECT_DOUBLE_EQ(results[0].sim_time_s, results[1].sim_time_s);
+}
+
 TEST(WalkingLoop, EveryReplanningIsReportedWithTheMapWindowItSegmented) {
   ExactRobot robot;
   FakePerception perception;

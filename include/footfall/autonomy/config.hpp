@@ -47,6 +47,13 @@ struct AutonomyConfig {
   double vantage_backoff_m = 0.35;
   int max_vantage_backoffs = 1;
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
+  /// On the simulated clock, whether the simulated perception (rendering the pair, stereo,
+  /// fusion, as fast as the cores allow) keeps running while a replanning runs. Off, the
+  /// replanning runs alone and perception catches up after it: no result changes (the
+  /// replanning's map is taken at liftoff), and latency_ms measures the replanning itself rather
+  /// than the simulator's renderer competing with it for the cores (which tripled the median on
+  /// 2 cores). With `realtime` both always run at once, as on a robot.
+  bool perception_while_planning = false;
   /// The robot's own legs hide the ground around its feet from the head camera. At the start
   /// nothing has been seen there yet, so the perception pipelines take the unobserved cells within
   /// this distance of the start feet to lie on the plane of those feet (the robot stands on it);

@@ -6,7 +6,8 @@
 //
 // Clock: by default simulated time drives everything and results are deterministic: the map
 // snapshot at a liftoff contains exactly the frames up to that liftoff, and planning is treated
-// as finishing before touchdown (its wall time is still measured). With `realtime`, simulated
+// as finishing before touchdown (its wall time is still measured, with the simulated perception
+// paused meanwhile unless `perception_while_planning`). With `realtime`, simulated
 // time follows the wall clock, perception consumes frames as wall time reaches them, and a plan
 // that is not ready when the swing foot lands is dropped and counted as late.
 
