@@ -25,6 +25,15 @@ GridGeometry courseGrid(const sim::World& world, double resolution_m) {
 
 int frameAtOrBefore(double t_s, double rate_hz) { return static_cast<int>(std::floor(t_s * rate_hz + 1e-9)); }
 
+// First frame to process when catching up to `last`: on the wall clock only the newest frame
+// (a camera driver keeps one; the frames that came while the previous one was processed are
+// dropped and counted), on the simulated clock every frame.
+int firstFrameToProcess(int next, int last, bool realtime, int& dropped) {
+  if (!realtime || last <= next) return next;
+  dropped += last - next;
+  return last;
+}
+
 // The walk tracks the camera only when fusion.tracking.closed_loop asks for it.
 fusion::FusionConfig walkFusionConfig(fusion::FusionConfig config) {
   if (!config.tracking.closed_loop) config.tracking.mode = "kinematic";
@@ -81,7 +90,8 @@ GroundTruthPerception::GroundTruthPerception(const sim::World& world, const SimR
 void GroundTruthPerception::advanceTo(double t_s) {
   const double rate = config_.sim.camera.rate_hz;
   const double max_range = config_.stereo.max_depth_m;
-  for (int k = next_frame_; k <= frameAtOrBefore(t_s, rate); ++k) {
+  const int last = frameAtOrBefore(t_s, rate);
+  for (int k = firstFrameToProcess(next_frame_, last, config_.autonomy.realtime, dropped_frames_); k <= last; ++k) {
     ScopedTimer timer(profiler_, "perception_frame");
     const double tk = k / rate;
     const CameraSample cam = robot_.cameraAt(tk);
@@ -300,7 +310,14 @@ void StereoPerception::processFrame(int k, double tk) {
 
 void StereoPerception::advanceTo(double t_s) {
   const double rate = config_.sim.camera.rate_hz;
-  for (int k = next_frame_; k <= frameAtOrBefore(t_s, rate); ++k) {
+  const int last = frameAtOrBefore(t_s, rate);
+  int dropped = 0;
+  const int first = firstFrameToProcess(next_frame_, last, config_.autonomy.realtime, dropped);
+  {
+    std::lock_guard lock(mutex_);
+    dropped_frames_ += dropped;
+  }
+  for (int k = first; k <= last; ++k) {
     ScopedTimer timer(profiler_, "perception_frame");
     processFrame(k, k / rate);
     next_frame_ = k + 1;
@@ -336,6 +353,11 @@ std::shared_ptr<const Heightmap> StereoPerception::build(const std::optional<Gri
 double StereoPerception::validDepthFraction() const {
   std::lock_guard lock(mutex_);
   return total_pixels_ == 0 ? 0.0 : static_cast<double>(valid_pixels_) / static_cast<double>(total_pixels_);
+}
+
+int StereoPerception::droppedFrames() const {
+  std::lock_guard lock(mutex_);
+  return dropped_frames_;
 }
 
 int StereoPerception::trackedFrames() const {

@@ -199,6 +199,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   m.extra["vantage_backoffs"] = w.vantage_backoffs;
   if (auto* stereo = dynamic_cast<StereoPerception*>(perception.get())) {
     m.extra["valid_depth_fraction"] = stereo->validDepthFraction();
+    m.extra["perception_dropped_frames"] = stereo->droppedFrames();
     m.extra["tracked_frames"] = stereo->trackedFrames();
     m.extra["tracking_fallback_frames"] = stereo->fallbackFrames();
     m.extra["tracking_fallback_gates"] = stereo->fallbackGates();

@@ -101,3 +101,30 @@ TEST(SnapshotWindow, LidarWindowIsTheCropOfTheWholeMap) {
   ASSERT_TRUE(part);
   EXPECT_GT(expectSameCells(*part, *whole, w), 5000);
 }
+
+// On the wall clock, stereo perception slower than the camera works on the newest frame and
+// drops the ones that came meanwhile (as a camera driver hands them over); on the simulated
+// clock it consumes every frame.
+TEST(StereoPerception, OnTheWallClockOnlyTheNewestFrameIsProcessed) {
+  const sim::World world(blockCourse());
+  for (const bool realtime : {true, false}) {
+    Config config;
+    config.autonomy.realtime = realtime;
+    SimRobot robot(config.robot, config.sim, world, Eigen::Vector2d::Zero(), 0.0);
+    Profiler profiler;
+    StereoPerception stereo(world, robot, config, profiler);
+    const double period = 1.0 / config.sim.camera.rate_hz;
+    stereo.advanceTo(3.5 * period);  // frames 0-3 have arrived
+    stereo.advanceTo(5.5 * period);  // and 4-5
+    const auto processed = profiler.samples("perception_frame").size();
+    if (realtime) {
+      EXPECT_EQ(processed, 2u) << "frames 3 and 5";
+      EXPECT_EQ(stereo.droppedFrames(), 4);
+    } else {
+      EXPECT_EQ(processed, 6u);
+      EXPECT_EQ(stereo.droppedFrames(), 0);
+    }
+    EXPECT_TRUE(stereo.snapshot()) << "the processed frames were fused";
+    EXPECT_NEAR(stereo.currentTime(), 5.5 * period, 1e-12);
+  }
+}

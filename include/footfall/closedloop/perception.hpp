@@ -60,6 +60,7 @@ class GroundTruthPerception : public autonomy::Perception {
   mutable std::mutex mutex_;
   GridCountLayer seen_;
   int next_frame_ = 0;
+  int dropped_frames_ = 0;  ///< realtime only: frames skipped for a newer one
   double time_s_ = -1.0;
   Eigen::Isometry3d T_estimate_world_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d last_camera_world_ = Eigen::Isometry3d::Identity();
@@ -76,6 +77,9 @@ class StereoPerception : public autonomy::Perception {
 
   /// Fraction of pixels with a valid depth over all frames so far.
   double validDepthFraction() const;
+  /// Frames not processed because a newer one had arrived meanwhile (realtime only: perception
+  /// slower than the camera rate works on the newest frame, as a camera driver hands it over).
+  int droppedFrames() const;
   /// Frames whose camera pose came from tracking against the model / fell back to the state
   /// estimate's motion (both 0 unless fusion.tracking.closed_loop).
   int trackedFrames() const;
@@ -101,6 +105,7 @@ class StereoPerception : public autonomy::Perception {
   cv::Mat intensity_;  ///< left image in [0, 1] for the photometric tracking term
   autonomy::Stance start_stance_;  ///< state-estimator frame, for the start ground prior
   int next_frame_ = 0;
+  int dropped_frames_ = 0;  ///< realtime only (droppedFrames)
   double time_s_ = -1.0;
   std::int64_t valid_pixels_ = 0, total_pixels_ = 0;
   int tracked_frames_ = 0, fallback_frames_ = 0;
