@@ -298,9 +298,21 @@ void StereoPerception::processFrame(int k, double tk) {
   // and snapshots reach the planner in H:W through Eq. 1, so terrain fused several steps ago
   // is placed by where the camera now sees it, not by the estimate of back then (which has
   // drifted since: about 1 cm per step).
-  ScopedTimer timer(profiler_, "fusion");
-  const fusion::FrameResult result = pipeline_.process(frame);
+  fusion::FrameResult result;
+  {
+    ScopedTimer timer(profiler_, "fusion");
+    result = pipeline_.process(frame);
+  }
+  // On the wall clock the heightmap is published after each frame, so that a liftoff takes the
+  // latest one at once instead of waiting for the integration in progress (which holds the
+  // volume for its whole duration).
+  std::shared_ptr<const Heightmap> published;
+  if (config_.autonomy.realtime && pipeline_.hasMap()) {
+    ScopedTimer timer(profiler_, "publish");
+    published = build(std::nullopt);
+  }
   std::lock_guard lock(mutex_);
+  if (published) published_ = std::move(published);
   if (result.tracking.status == fusion::TrackingStatus::Tracked) ++tracked_frames_;
   if (result.tracking.status == fusion::TrackingStatus::Fallback) {
     ++fallback_frames_;
@@ -332,11 +344,19 @@ double StereoPerception::currentTime() const {
 }
 
 std::shared_ptr<const Heightmap> StereoPerception::snapshot() {
+  if (config_.autonomy.realtime) {
+    std::lock_guard lock(mutex_);
+    return published_;
+  }
   if (!pipeline_.hasMap()) return nullptr;
   return build(std::nullopt);
 }
 
 std::shared_ptr<const Heightmap> StereoPerception::snapshotWindow(const autonomy::MapWindow& window) {
+  if (config_.autonomy.realtime) {
+    const auto whole = snapshot();
+    return whole ? std::make_shared<Heightmap>(autonomy::cropToWindow(*whole, window)) : nullptr;
+  }
   if (!pipeline_.hasMap()) return nullptr;
   // The window's cells on the lattice of the whole-window map, so that both agree cell for cell.
   const GridGeometry full = pipeline_.heightmapFootprint(config_.fusion.heightmap_resolution_m);

@@ -103,8 +103,8 @@ TEST(SnapshotWindow, LidarWindowIsTheCropOfTheWholeMap) {
 }
 
 // On the wall clock, stereo perception slower than the camera works on the newest frame and
-// drops the ones that came meanwhile (as a camera driver hands them over); on the simulated
-// clock it consumes every frame.
+// drops the ones that came meanwhile (as a camera driver hands them over), and publishes the map
+// after each frame; on the simulated clock it consumes every frame.
 TEST(StereoPerception, OnTheWallClockOnlyTheNewestFrameIsProcessed) {
   const sim::World world(blockCourse());
   for (const bool realtime : {true, false}) {
@@ -124,7 +124,14 @@ TEST(StereoPerception, OnTheWallClockOnlyTheNewestFrameIsProcessed) {
       EXPECT_EQ(processed, 6u);
       EXPECT_EQ(stereo.droppedFrames(), 0);
     }
-    EXPECT_TRUE(stereo.snapshot()) << "the processed frames were fused";
+    const auto whole = stereo.snapshot();
+    ASSERT_TRUE(whole) << "the processed frames were fused";
     EXPECT_NEAR(stereo.currentTime(), 5.5 * period, 1e-12);
+    // On the wall clock a liftoff crops the map published after the last frame; on the
+    // simulated clock it extracts the window from the volume: the same cells either way.
+    const autonomy::MapWindow w{{-0.3, -0.6}, {1.6, 0.7}};
+    const auto part = stereo.snapshotWindow(w);
+    ASSERT_TRUE(part);
+    EXPECT_GT(expectSameCells(*part, *whole, w), 1000);
   }
 }

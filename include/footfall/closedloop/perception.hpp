@@ -72,6 +72,8 @@ class StereoPerception : public autonomy::Perception {
   ~StereoPerception() override;
   void advanceTo(double t_s) override;
   double currentTime() const override;
+  /// On the simulated clock extracted from the volume when asked; with autonomy.realtime the map
+  /// published after the latest frame (a liftoff does not wait for an integration in progress).
   std::shared_ptr<const Heightmap> snapshot() override;
   std::shared_ptr<const Heightmap> snapshotWindow(const autonomy::MapWindow& window) override;
 
@@ -106,6 +108,7 @@ class StereoPerception : public autonomy::Perception {
   autonomy::Stance start_stance_;  ///< state-estimator frame, for the start ground prior
   int next_frame_ = 0;
   int dropped_frames_ = 0;  ///< realtime only (droppedFrames)
+  std::shared_ptr<const Heightmap> published_;  ///< realtime only: the map after the latest frame
   double time_s_ = -1.0;
   std::int64_t valid_pixels_ = 0, total_pixels_ = 0;
   int tracked_frames_ = 0, fallback_frames_ = 0;
