@@ -55,6 +55,7 @@ struct FuseOptions {
   bool no_mesh = false;
   // Stereo sequences (footfall sim render):
   std::string prior = "estimate";  ///< estimate | ground-truth | none
+  std::string depth = "stereo";    ///< stereo | ground-truth (the rendered depth, stereo's sigma model)
   bool self_mask = true;
   int eval_every = 5;
   int raw_frame = -1;
@@ -311,7 +312,20 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
       continue;
     }
     stereo::DepthFrame depth;
-    {
+    if (opt.depth == "ground-truth") {
+      // The rendered depth with the sigma stereo would give it (sigma_z = z^2 sigma_d / (f B)),
+      // so that bands and weights are those of a stereo frame: what fusion does with exact depth.
+      if (f.depth_gt_m.empty()) fail(ErrorCategory::Input, "--depth ground-truth: '{}' has no depth_gt images", opt.dataset.string());
+      depth.depth_m = f.depth_gt_m.clone();
+      depth.sigma_m = cv::Mat(depth.depth_m.size(), CV_32FC1);
+      const double k = cfg.stereo.disparity_sigma_px / (K.fx * rig.baseline_m);
+      for (int v = 0; v < depth.depth_m.rows; ++v)
+        for (int u = 0; u < depth.depth_m.cols; ++u) {
+          float& z = depth.depth_m.at<float>(v, u);
+          if (!(z >= cfg.stereo.min_depth_m && z <= cfg.stereo.max_depth_m)) z = std::numeric_limits<float>::quiet_NaN();
+          depth.sigma_m.at<float>(v, u) = z == z ? static_cast<float>(k * z * z) : std::numeric_limits<float>::quiet_NaN();
+        }
+    } else {
       ScopedTimer timer(pipe.profiler(), "stereo");
       cv::Mat disparity = matcher->compute(f.left, f.right);
       if (cfg.stereo.speckle_filter)
@@ -327,7 +341,7 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
       depth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
       depth.sigma_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
     }
-    if (cfg.fusion.stereo_edge_mask_px > 0 || cfg.fusion.stereo_edge_mask_background_px > 0) {
+    if (opt.depth == "stereo" && (cfg.fusion.stereo_edge_mask_px > 0 || cfg.fusion.stereo_edge_mask_background_px > 0)) {
       CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
       fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
                              cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, K.fx * rig.baseline_m,
@@ -756,6 +770,9 @@ void registerFuseCommands(CLI::App& app, Context& context) {
   fuse->add_flag("--no-mesh", opt->no_mesh, "skip mesh.ply");
   fuse->add_option("--prior", opt->prior, "stereo sequences: the tracking prior: the recorded state estimate, ground truth or none")
       ->check(CLI::IsMember({"estimate", "ground-truth", "none"}));
+  fuse->add_option("--depth", opt->depth,
+                   "stereo sequences: depth from the stereo pair, or the rendered ground-truth depth with stereo's sigma (separates stereo errors from fusion's)")
+      ->check(CLI::IsMember({"stereo", "ground-truth"}));
   fuse->add_flag("--self-mask,!--no-self-mask", opt->self_mask, "stereo sequences: mask the robot's own legs before fusion (default on)");
   fuse->add_option("--eval-every", opt->eval_every, "stereo sequences: judge the map against ground truth every n fused frames")
       ->check(CLI::Range(1, 100000));

@@ -56,6 +56,8 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("max_weight", max_weight, "cap on the accumulated voxel weight");
   v.field("weight_reference_sigma_m", weight_reference_sigma_m, "depth sigma that adds weight 1 (w = (s_ref/s)^2)");
   v.field("carve_free_space", carve_free_space, "erase voxels in front of the observed surface");
+  v.field("rim_behind_factor", rim_behind_factor,
+          "band behind the surface near a depth jump: at most this times the pixel distance to the jump (x depth / focal); 0 = off");
   v.field("stereo_edge_mask_px", stereo_edge_mask_px, "stereo depth: drop pixels this close to a depth edge (0 = off)");
   v.field("stereo_edge_mask_background_px", stereo_edge_mask_background_px, "stereo depth: the far side of a depth edge is dropped only this close to it");
   v.field("stereo_edge_jump_px", stereo_edge_jump_px, "stereo depth: a neighbour this far away in disparity is an edge");
@@ -85,6 +87,7 @@ void FusionConfig::validate() const {
     fail(ErrorCategory::Config, "fusion volume of {:.0f} M voxels is too large (at most 120 M; raise voxel_size_m or shrink volume_size_m)", voxels / 1e6);
   if (!(truncation_m > voxel_size_m)) fail(ErrorCategory::Config, "fusion.truncation_m ({}) must exceed voxel_size_m ({})", truncation_m, voxel_size_m);
   if (!(truncation_sigma_scale >= 0)) fail(ErrorCategory::Config, "fusion.truncation_sigma_scale must be >= 0");
+  if (!(rim_behind_factor >= 0) || !std::isfinite(rim_behind_factor)) fail(ErrorCategory::Config, "fusion.rim_behind_factor must be >= 0");
   if (!(max_weight > 0 && max_weight <= 255)) fail(ErrorCategory::Config, "fusion.max_weight must be in (0, 255], got {}", max_weight);
   if (!(weight_reference_sigma_m > 0)) fail(ErrorCategory::Config, "fusion.weight_reference_sigma_m must be positive");
   if (stereo_edge_mask_px < 0 || stereo_edge_mask_px > 32) fail(ErrorCategory::Config, "fusion.stereo_edge_mask_px must be in [0, 32], got {}", stereo_edge_mask_px);

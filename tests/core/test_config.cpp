@@ -129,6 +129,8 @@ TEST(Config, WrongTypesAndInvalidValues) {
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("autonomy.plan_max_nodes must be >= 1"), std::string::npos);
   s.overrides = {"fusion.tracking.min_model_overlap_fraction=1.5"};
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("min_model_overlap_fraction"), std::string::npos);
+  s.overrides = {"fusion.rim_behind_factor=-1"};
+  EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("fusion.rim_behind_factor must be >= 0"), std::string::npos);
 }
 
 TEST(Config, EmptyFileKeepsDefaultsAndMissingFileIsInputError) {

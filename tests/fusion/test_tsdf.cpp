@@ -1,3 +1,4 @@
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -410,6 +411,7 @@ TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
   scene.boxes.push_back({{0.2, -0.3, 0.0}, {0.5, 0.3, 0.12}});
   FusionConfig cfg = smallConfig();
   cfg.min_weight = 0.05;
+  cfg.rim_behind_factor = 0.0;  // the band's own limit at rims (next test) would leave no ghost to gate
   TsdfVolume vol(cfg);
   vol.centreOn({0.4, 0, 0.25});
   const PinholeCamera cam = testCamera();
@@ -443,6 +445,49 @@ TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
   const auto [ghosts, floor_known] = ghostCells(3.0);
   EXPECT_EQ(ghosts, 0);
   EXPECT_GE(floor_known, floor_ungated);  // the floor beyond the shadow is still found
+}
+
+// The same shadow, from its cause: near the rim the band behind the box top runs past the rim
+// into the shadow, where only the free space seen over the rim answers it. With the band behind
+// a pixel limited by its image distance to the depth jump (fusion.rim_behind_factor), no ghost
+// forms even without the crossing gate, the top keeps its cells and the floor beyond is found.
+TEST(Tsdf, TheBandBehindATopStopsAtItsRim) {
+  SyntheticScene scene;
+  scene.ground_z = 0.0;
+  scene.boxes.push_back({{0.2, -0.3, 0.0}, {0.5, 0.3, 0.12}});
+  const PinholeCamera cam = testCamera();
+  auto fuse = [&](double rim_factor) {
+    FusionConfig cfg = smallConfig();
+    cfg.min_weight = 0.05;
+    cfg.rim_behind_factor = rim_factor;
+    cfg.heightmap_max_crossing_step_voxels = 0.0;  // no gate: the band alone decides
+    TsdfVolume vol(cfg);
+    vol.centreOn({0.4, 0, 0.25});
+    for (int i = 0; i < 10; ++i) {
+      const Eigen::Isometry3d T = lookingDown({-0.9 + 0.01 * i, 0.02 * std::sin(i), 1.2}, 0.0, 50.0 * M_PI / 180);
+      vol.integrate(makeFrame(cam, renderDepth(scene, cam, T), 0.05), T);
+    }
+    const Heightmap map = extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg));
+    int ghosts = 0, floor_known = 0, top_known = 0;
+    for (double x = 0.53; x < 0.75; x += 0.01)
+      for (double y = -0.25; y < 0.25; y += 0.01) {
+        const auto h = map.heightAt(x, y);
+        if (!h) continue;
+        ghosts += *h > 0.02;
+        floor_known += std::abs(*h) < 0.01;
+      }
+    for (double x = 0.23; x < 0.47; x += 0.01)
+      for (double y = -0.27; y < 0.27; y += 0.01) {
+        const auto h = map.heightAt(x, y);
+        top_known += h && std::abs(*h - 0.12) < 0.005;
+      }
+    return std::array<int, 3>{ghosts, floor_known, top_known};
+  };
+  const auto unlimited = fuse(0.0), limited = fuse(1.0);
+  ASSERT_GT(unlimited[0], 100) << "the scene must produce a shadow ghost with an unlimited band";
+  EXPECT_EQ(limited[0], 0) << "ghost cells behind the rim";
+  EXPECT_GE(limited[1], unlimited[1]) << "the floor beyond the shadow";
+  EXPECT_GT(limited[2], 0.95 * 24 * 54) << "the box top, cells more than 2 cm inside its edges";
 }
 
 TEST(Heightmap, SubWindowEqualsTheFullExtraction) {

@@ -54,6 +54,14 @@ struct FusionConfig {
   /// Inverse-variance weighting: a pixel with this depth sigma adds weight 1 (w = (s_ref / s)^2).
   double weight_reference_sigma_m = 0.01;
   bool carve_free_space = true;  ///< push voxels in front of the surface towards free space
+  /// Behind a rim: at a pixel nearer than a neighbour by more than its band (the top of a block
+  /// against the floor behind it), the band behind the measured surface is at most this factor
+  /// times the pixel's distance to that depth jump (in pixels, times depth / focal length, a
+  /// lower bound of the surface's extent towards the rim). A longer band runs past the rim into
+  /// the occlusion shadow and fuses a ramp from the rim down to the floor. Never below one voxel.
+  /// 0 = off (the default: with noisy low-resolution stereo, spurious jumps cost coverage;
+  /// docs/results/fusion.md).
+  double rim_behind_factor = 0.0;
   /// Stereo depth (fuse on stereo sequences): pixels within this many pixels of a depth edge
   /// (a neighbour invalid or more than stereo_edge_jump_px of disparity away) are dropped before
   /// integration; block matching smears the foreground across such edges. 0 = off.

@@ -193,6 +193,8 @@ class TsdfVolume {
   static constexpr int kTilePx = 16;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<float> tile_max_depth_;
+  std::vector<float> behind_limit_;  ///< per pixel of the current frame: band behind the surface at most (rim_behind_factor)
+  std::vector<float> rim_distance_px_;  ///< scratch of rimBehindLimits (kept: no per-frame allocation)
   Eigen::Vector3i super_dims_;
   std::vector<std::uint8_t> super_has_data_;
   Eigen::Vector3i data_lo_, data_hi_;
