@@ -1,4 +1,3 @@
-#include <array>
 #include <cmath>
 #include <vector>
 
@@ -398,53 +397,67 @@ TEST(Heightmap, EquationOneMovesTheMapIntoTheHumanoidFrame) {
   EXPECT_NEAR(*h_floor, 0.6 * std::tan(1.0 * M_PI / 180), 0.002);
 }
 
-// The walking loop asks for a sub-window of the volume every replan: the extraction must scan
-// only the columns that sub-window reaches and give exactly the cells of the full extraction.
-// Behind a tall box's far rim lies a strip of floor the cameras never see. With stereo-like
-// uncertainty (sigma 5 cm: a 15 cm band) the voxels there are updated only from behind the rim,
-// and the free space seen over the rim sits right above them: the first + to - crossing of a
-// column is then the shadow's edge, a ghost slope falling away from the rim. The crossing-step
-// gate leaves those cells unknown instead.
-TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
-  SyntheticScene scene;
-  scene.ground_z = 0.0;
-  scene.boxes.push_back({{0.2, -0.3, 0.0}, {0.5, 0.3, 0.12}});
-  FusionConfig cfg = smallConfig();
-  cfg.min_weight = 0.05;
-  cfg.rim_behind_factor = 0.0;  // the band's own limit at rims (next test) would leave no ghost to gate
-  TsdfVolume vol(cfg);
-  vol.centreOn({0.4, 0, 0.25});
+// A box 12 cm tall whose far rim hides a strip of floor from 10 views (stereo-like sigma 5 cm:
+// a 15 cm band), and what a heightmap of it shows there and on the box.
+struct ShadowCells {
+  int ghosts = 0;       ///< cells behind the rim more than 2 cm above the floor
+  int floor_known = 0;  ///< cells behind the rim on the floor (within 1 cm)
+  int top_known = 0;    ///< box-top cells more than 2 cm inside its edges, within 5 mm
+};
+
+void integrateShadowViews(TsdfVolume& vol, const SyntheticScene& scene) {
   const PinholeCamera cam = testCamera();
+  vol.centreOn({0.4, 0, 0.25});
   for (int i = 0; i < 10; ++i) {
     const Eigen::Isometry3d T = lookingDown({-0.9 + 0.01 * i, 0.02 * std::sin(i), 1.2}, 0.0, 50.0 * M_PI / 180);
     vol.integrate(makeFrame(cam, renderDepth(scene, cam, T), 0.05), T);
   }
-  auto ghostCells = [&](double max_step_voxels) {
+}
+
+SyntheticScene shadowScene() {
+  SyntheticScene scene;
+  scene.ground_z = 0.0;
+  scene.boxes.push_back({{0.2, -0.3, 0.0}, {0.5, 0.3, 0.12}});
+  return scene;
+}
+
+ShadowCells shadowCells(const Heightmap& map) {
+  ShadowCells n;
+  for (double x = 0.53; x < 0.75; x += 0.01)
+    for (double y = -0.25; y < 0.25; y += 0.01) {
+      const auto h = map.heightAt(x, y);
+      if (!h) continue;
+      n.ghosts += *h > 0.02;
+      n.floor_known += std::abs(*h) < 0.01;
+    }
+  for (double x = 0.23; x < 0.47; x += 0.01)
+    for (double y = -0.27; y < 0.27; y += 0.01) {
+      const auto h = map.heightAt(x, y);
+      n.top_known += h && std::abs(*h - 0.12) < 0.005;
+    }
+  return n;
+}
+
+// Behind the rim the voxels are updated only from behind it, and the free space seen over the
+// rim sits right above them: the first + to - crossing of a column is then the shadow's edge, a
+// ghost slope falling away from the rim. The crossing-step gate leaves those cells unknown.
+TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
+  FusionConfig cfg = smallConfig();
+  cfg.min_weight = 0.05;
+  cfg.rim_behind_factor = 0.0;  // the band's own limit at rims (next test) would leave no ghost to gate
+  TsdfVolume vol(cfg);
+  integrateShadowViews(vol, shadowScene());
+  auto cells = [&](double max_step_voxels) {
     cfg.heightmap_max_crossing_step_voxels = max_step_voxels;
-    const Heightmap map = extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg));
-    int ghosts = 0, floor_known = 0;
-    for (double x = 0.53; x < 0.75; x += 0.01)
-      for (double y = -0.25; y < 0.25; y += 0.01) {
-        const auto h = map.heightAt(x, y);
-        if (!h) continue;
-        ghosts += *h > 0.02;
-        floor_known += std::abs(*h) < 0.01;
-      }
-    // The box top itself stays (cells more than 2 cm inside its edges).
-    int top_known = 0;
-    for (double x = 0.23; x < 0.47; x += 0.01)
-      for (double y = -0.27; y < 0.27; y += 0.01) {
-        const auto h = map.heightAt(x, y);
-        top_known += h && std::abs(*h - 0.12) < 0.005;
-      }
-    EXPECT_GT(top_known, 0.95 * 24 * 54) << max_step_voxels;
-    return std::pair{ghosts, floor_known};
+    const ShadowCells n = shadowCells(extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg)));
+    EXPECT_GT(n.top_known, 0.95 * 24 * 54) << max_step_voxels;  // the box top itself stays
+    return n;
   };
-  const auto [ghosts_ungated, floor_ungated] = ghostCells(0.0);
-  ASSERT_GT(ghosts_ungated, 100) << "the scene must produce a shadow ghost without the gate";
-  const auto [ghosts, floor_known] = ghostCells(3.0);
-  EXPECT_EQ(ghosts, 0);
-  EXPECT_GE(floor_known, floor_ungated);  // the floor beyond the shadow is still found
+  const ShadowCells ungated = cells(0.0);
+  ASSERT_GT(ungated.ghosts, 100) << "the scene must produce a shadow ghost without the gate";
+  const ShadowCells gated = cells(3.0);
+  EXPECT_EQ(gated.ghosts, 0);
+  EXPECT_GE(gated.floor_known, ungated.floor_known);  // the floor beyond the shadow is still found
 }
 
 // The same shadow, from its cause: near the rim the band behind the box top runs past the rim
@@ -452,44 +465,24 @@ TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
 // a pixel limited by its image distance to the depth jump (fusion.rim_behind_factor), no ghost
 // forms even without the crossing gate, the top keeps its cells and the floor beyond is found.
 TEST(Tsdf, TheBandBehindATopStopsAtItsRim) {
-  SyntheticScene scene;
-  scene.ground_z = 0.0;
-  scene.boxes.push_back({{0.2, -0.3, 0.0}, {0.5, 0.3, 0.12}});
-  const PinholeCamera cam = testCamera();
-  auto fuse = [&](double rim_factor) {
+  auto fuse = [](double rim_factor) {
     FusionConfig cfg = smallConfig();
     cfg.min_weight = 0.05;
     cfg.rim_behind_factor = rim_factor;
     cfg.heightmap_max_crossing_step_voxels = 0.0;  // no gate: the band alone decides
     TsdfVolume vol(cfg);
-    vol.centreOn({0.4, 0, 0.25});
-    for (int i = 0; i < 10; ++i) {
-      const Eigen::Isometry3d T = lookingDown({-0.9 + 0.01 * i, 0.02 * std::sin(i), 1.2}, 0.0, 50.0 * M_PI / 180);
-      vol.integrate(makeFrame(cam, renderDepth(scene, cam, T), 0.05), T);
-    }
-    const Heightmap map = extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg));
-    int ghosts = 0, floor_known = 0, top_known = 0;
-    for (double x = 0.53; x < 0.75; x += 0.01)
-      for (double y = -0.25; y < 0.25; y += 0.01) {
-        const auto h = map.heightAt(x, y);
-        if (!h) continue;
-        ghosts += *h > 0.02;
-        floor_known += std::abs(*h) < 0.01;
-      }
-    for (double x = 0.23; x < 0.47; x += 0.01)
-      for (double y = -0.27; y < 0.27; y += 0.01) {
-        const auto h = map.heightAt(x, y);
-        top_known += h && std::abs(*h - 0.12) < 0.005;
-      }
-    return std::array<int, 3>{ghosts, floor_known, top_known};
+    integrateShadowViews(vol, shadowScene());
+    return shadowCells(extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg)));
   };
-  const auto unlimited = fuse(0.0), limited = fuse(1.0);
-  ASSERT_GT(unlimited[0], 100) << "the scene must produce a shadow ghost with an unlimited band";
-  EXPECT_EQ(limited[0], 0) << "ghost cells behind the rim";
-  EXPECT_GE(limited[1], unlimited[1]) << "the floor beyond the shadow";
-  EXPECT_GT(limited[2], 0.95 * 24 * 54) << "the box top, cells more than 2 cm inside its edges";
+  const ShadowCells unlimited = fuse(0.0), limited = fuse(1.0);
+  ASSERT_GT(unlimited.ghosts, 100) << "the scene must produce a shadow ghost with an unlimited band";
+  EXPECT_EQ(limited.ghosts, 0) << "ghost cells behind the rim";
+  EXPECT_GE(limited.floor_known, unlimited.floor_known) << "the floor beyond the shadow";
+  EXPECT_GT(limited.top_known, 0.95 * 24 * 54) << "the box top";
 }
 
+// The walking loop asks for a sub-window of the volume every replan: the extraction must scan
+// only the columns that sub-window reaches and give exactly the cells of the full extraction.
 TEST(Heightmap, SubWindowEqualsTheFullExtraction) {
   SyntheticScene scene;
   scene.boxes.push_back({{0.1, -0.3, 0.0}, {0.5, 0.1, 0.153}});
