@@ -248,6 +248,8 @@ Json ateJson(const std::vector<Eigen::Isometry3d>& poses, const std::vector<Eige
 int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
   const io::StereoSequenceInfo info = io::readStereoSequenceInfo(opt.dataset);
   if (info.frames == 0) fail(ErrorCategory::Input, "stereo sequence '{}' has no frames", opt.dataset.string());
+  if (opt.depth == "ground-truth" && !info.has_depth_gt)
+    fail(ErrorCategory::Input, "--depth ground-truth: stereo sequence '{}' has no depth_gt images", opt.dataset.string());
   // The trajectories are whole-data-set inputs: checked once here, so that a per-frame read
   // error below can only be a missing or unreadable image (skipped, logged).
   for (const char* name : {"poses_gt.txt", "poses_estimate.txt"}) {
@@ -315,7 +317,7 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
     if (opt.depth == "ground-truth") {
       // The rendered depth with the sigma stereo would give it (sigma_z = z^2 sigma_d / (f B)),
       // so that bands and weights are those of a stereo frame: what fusion does with exact depth.
-      if (f.depth_gt_m.empty()) fail(ErrorCategory::Input, "--depth ground-truth: '{}' has no depth_gt images", opt.dataset.string());
+      if (f.depth_gt_m.empty()) fail(ErrorCategory::Input, "--depth ground-truth: frame {} of '{}' has no depth_gt image", i, opt.dataset.string());
       depth.depth_m = f.depth_gt_m.clone();
       depth.sigma_m = cv::Mat(depth.depth_m.size(), CV_32FC1);
       const double k = cfg.stereo.disparity_sigma_px / (K.fx * rig.baseline_m);

@@ -28,8 +28,10 @@ int frameAtOrBefore(double t_s, double rate_hz) { return static_cast<int>(std::f
 // First frame to process when catching up to `last`: on the wall clock only the newest frame
 // (a camera driver keeps one; the frames that came while the previous one was processed are
 // dropped and counted), on the simulated clock every frame.
-int firstFrameToProcess(int next, int last, bool realtime, int& dropped) {
+// `dropped` is guarded by `mutex`.
+int firstFrameToProcess(int next, int last, bool realtime, std::mutex& mutex, int& dropped) {
   if (!realtime || last <= next) return next;
+  std::lock_guard lock(mutex);
   dropped += last - next;
   return last;
 }
@@ -91,7 +93,8 @@ void GroundTruthPerception::advanceTo(double t_s) {
   const double rate = config_.sim.camera.rate_hz;
   const double max_range = config_.stereo.max_depth_m;
   const int last = frameAtOrBefore(t_s, rate);
-  for (int k = firstFrameToProcess(next_frame_, last, config_.autonomy.realtime, dropped_frames_); k <= last; ++k) {
+  const int first = firstFrameToProcess(next_frame_, last, config_.autonomy.realtime, mutex_, dropped_frames_);
+  for (int k = first; k <= last; ++k) {
     ScopedTimer timer(profiler_, "perception_frame");
     const double tk = k / rate;
     const CameraSample cam = robot_.cameraAt(tk);
@@ -120,6 +123,11 @@ void GroundTruthPerception::advanceTo(double t_s) {
   }
   std::lock_guard lock(mutex_);
   time_s_ = std::max(time_s_, t_s);
+}
+
+int GroundTruthPerception::droppedFrames() const {
+  std::lock_guard lock(mutex_);
+  return dropped_frames_;
 }
 
 double GroundTruthPerception::currentTime() const {
@@ -323,12 +331,7 @@ void StereoPerception::processFrame(int k, double tk) {
 void StereoPerception::advanceTo(double t_s) {
   const double rate = config_.sim.camera.rate_hz;
   const int last = frameAtOrBefore(t_s, rate);
-  int dropped = 0;
-  const int first = firstFrameToProcess(next_frame_, last, config_.autonomy.realtime, dropped);
-  {
-    std::lock_guard lock(mutex_);
-    dropped_frames_ += dropped;
-  }
+  const int first = firstFrameToProcess(next_frame_, last, config_.autonomy.realtime, mutex_, dropped_frames_);
   for (int k = first; k <= last; ++k) {
     ScopedTimer timer(profiler_, "perception_frame");
     processFrame(k, k / rate);

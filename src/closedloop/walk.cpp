@@ -197,6 +197,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
   m.extra["fell"] = w.fell;
   m.extra["rejected_plans"] = w.rejected_plans;
   m.extra["vantage_backoffs"] = w.vantage_backoffs;
+  if (auto* gt = dynamic_cast<GroundTruthPerception*>(perception.get())) m.extra["perception_dropped_frames"] = gt->droppedFrames();
   if (auto* stereo = dynamic_cast<StereoPerception*>(perception.get())) {
     m.extra["valid_depth_fraction"] = stereo->validDepthFraction();
     m.extra["perception_dropped_frames"] = stereo->droppedFrames();

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -96,6 +97,42 @@ TEST(FuseStereo, MissingFrameIsSkippedWithALog) {
   EXPECT_LT(m["ate_rmse_m"].get<double>(), 0.05);
   fs::remove_all(data);
   fs::remove_all(out);
+}
+
+// --depth ground-truth fuses the rendered depth: the floor comes out far closer to the course
+// than from 192 px stereo. A sequence without depth_gt images is an input error, before any output.
+TEST(FuseStereo, RenderedDepthSeparatesFusionFromStereo) {
+  const fs::path data = recordedSequence();
+  const fs::path out_stereo = test::tempDir("fuse-depth-stereo"), out_gt = test::tempDir("fuse-depth-gt");
+  ASSERT_EQ(fuse(data, out_stereo).exit_code, 0);
+  const auto r = test::runCli("-q fuse \"" + data.string() + "\" --out \"" + out_gt.string() +
+                              "\" --no-mesh --depth ground-truth --set fusion.voxel_size_m=0.04 --set fusion.truncation_m=0.12 "
+                              "--set fusion.min_observations=2 --set fusion.min_weight=0.002 --set fusion.heightmap_resolution_m=0.04 "
+                              "--set stereo.num_disparities_px=32 --set sim.lidar.beams_per_line=60 --eval-every 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Json stereo = readJsonFile(out_stereo / "metrics.json")["floor_height_error_m"];
+  const Json exact = readJsonFile(out_gt / "metrics.json")["floor_height_error_m"];
+  EXPECT_GT(exact["cells"].get<int>(), 500);
+  EXPECT_LT(exact["rmse"].get<double>(), 0.5 * stereo["rmse"].get<double>());
+  EXPECT_LT(std::abs(exact["mean"].get<double>()), 0.02);
+
+  const fs::path no_gt = copyOf("fuse-depth-nogt");
+  std::string yaml;
+  {
+    std::ifstream in(no_gt / "dataset.yaml");
+    yaml.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const auto at = yaml.find("depth_gt: depth_gt/%06d.png");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, std::string("depth_gt: depth_gt/%06d.png").size(), "depth_gt: \"\"");
+  std::ofstream(no_gt / "dataset.yaml") << yaml;
+  const fs::path out_none = test::tempDir("fuse-depth-nogt-out");
+  fs::remove_all(out_none);
+  const auto bad = test::runCli("-q fuse \"" + no_gt.string() + "\" --out \"" + out_none.string() + "\" --depth ground-truth");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("has no depth_gt images"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(out_none)) << "nothing written";
+  for (const auto& d : {out_stereo, out_gt, no_gt}) fs::remove_all(d);
 }
 
 TEST(FuseStereo, FrameWithoutDepthIsSkipped) {

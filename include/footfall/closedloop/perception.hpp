@@ -48,6 +48,9 @@ class GroundTruthPerception : public autonomy::Perception {
   std::shared_ptr<const Heightmap> snapshot() override;
   std::shared_ptr<const Heightmap> snapshotWindow(const autonomy::MapWindow& window) override;
 
+  /// Frames skipped for a newer one (realtime only), as StereoPerception::droppedFrames.
+  int droppedFrames() const;
+
  private:
   std::shared_ptr<const Heightmap> build(const GridGeometry& cells) const;  // caller holds mutex_
 
