@@ -58,6 +58,7 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("carve_free_space", carve_free_space, "erase voxels in front of the observed surface");
   v.field("rim_behind_factor", rim_behind_factor,
           "band behind the surface near a depth jump: at most this times the pixel distance to the jump (x depth / focal); 0 = off");
+  v.field("rim_jump_gap_px", rim_jump_gap_px, "rim band limit: a depth jump's far side may lie this many invalid pixels away");
   v.field("stereo_edge_mask_px", stereo_edge_mask_px, "stereo depth: drop pixels this close to a depth edge (0 = off)");
   v.field("stereo_edge_mask_background_px", stereo_edge_mask_background_px, "stereo depth: the far side of a depth edge is dropped only this close to it");
   v.field("stereo_edge_jump_px", stereo_edge_jump_px, "stereo depth: a neighbour this far away in disparity is an edge");
@@ -90,6 +91,7 @@ void FusionConfig::validate() const {
   if (!(rim_behind_factor >= 0) || !std::isfinite(rim_behind_factor)) fail(ErrorCategory::Config, "fusion.rim_behind_factor must be >= 0");
   if (!(max_weight > 0 && max_weight <= 255)) fail(ErrorCategory::Config, "fusion.max_weight must be in (0, 255], got {}", max_weight);
   if (!(weight_reference_sigma_m > 0)) fail(ErrorCategory::Config, "fusion.weight_reference_sigma_m must be positive");
+  if (rim_jump_gap_px < 0 || rim_jump_gap_px > 64) fail(ErrorCategory::Config, "fusion.rim_jump_gap_px must be in [0, 64], got {}", rim_jump_gap_px);
   if (stereo_edge_mask_px < 0 || stereo_edge_mask_px > 32) fail(ErrorCategory::Config, "fusion.stereo_edge_mask_px must be in [0, 32], got {}", stereo_edge_mask_px);
   if (stereo_edge_mask_background_px < 0 || stereo_edge_mask_background_px > 32)
     fail(ErrorCategory::Config, "fusion.stereo_edge_mask_background_px must be in [0, 32], got {}", stereo_edge_mask_background_px);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "footfall/core/error.hpp"
+#include "footfall/fusion/rim_limit.hpp"
 
 namespace footfall::fusion {
 
@@ -285,75 +286,6 @@ void TsdfVolume::markCarvingCandidates(const FusionFrame& frame, const Eigen::Is
   }
 }
 
-namespace {
-
-// Per pixel, how far behind its measured surface the band may reach (metres; +inf where
-// unlimited): near a depth jump whose far side is farther than the band, the surface seen at the
-// pixel ends at the rim between them, and behind its extension lies the occlusion shadow, not
-// the object. The image distance to the rim (chamfer distance in pixels from the near side of
-// every jump, + 1/2 to the pixel edge) times depth / focal length is a lower bound of the
-// surface's extent towards the rim (foreshortening only lengthens it); the band behind may reach
-// factor times that. A ray behind the surface leaves the object past the rim only once it has
-// gone its extent / cos(angle to the surface) along the ray, so factor 1 stays inside. At least
-// one voxel, so the voxel just below a surface next to its rim still gets its sign.
-void rimBehindLimits(const FusionFrame& frame, float dmin, float dmax, float trunc, float sigma_scale, float default_sigma,
-                     float factor, float min_limit, std::vector<float>& limit, std::vector<float>& dist) {
-  const int W = frame.camera.width, H = frame.camera.height;
-  constexpr float kCap = 64.0f;  // pixels: far past any band at any depth in range
-  limit.assign(std::size_t(W) * H, INFINITY);
-  dist.assign(std::size_t(W) * H, kCap);
-  auto depthAt = [&](int u, int v) { return frame.depth_m.row(v)[u]; };
-  auto valid = [&](float d) { return d >= dmin && d <= dmax; };
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const float z = depthAt(u, v);
-      if (!valid(z)) continue;
-      float sigma = frame.sigma_m.empty() ? default_sigma : frame.sigma_m(u, v);
-      if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
-      const float band = std::max(trunc, sigma_scale * sigma);
-      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-      for (int k = 0; k < 4; ++k) {
-        const int uu = u + du[k], vv = v + dv[k];
-        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-        const float zn = depthAt(uu, vv);
-        if (valid(zn) && zn - z > band) {
-          dist[std::size_t(v) * W + u] = 0.0f;
-          break;
-        }
-      }
-    }
-  // Two-pass chamfer distance (1, sqrt 2).
-  constexpr float kDiag = 1.41421356f;
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      float& d = dist[std::size_t(v) * W + u];
-      if (u > 0) d = std::min(d, dist[std::size_t(v) * W + u - 1] + 1.0f);
-      if (v > 0) {
-        d = std::min(d, dist[std::size_t(v - 1) * W + u] + 1.0f);
-        if (u > 0) d = std::min(d, dist[std::size_t(v - 1) * W + u - 1] + kDiag);
-        if (u + 1 < W) d = std::min(d, dist[std::size_t(v - 1) * W + u + 1] + kDiag);
-      }
-    }
-  for (int v = H - 1; v >= 0; --v)
-    for (int u = W - 1; u >= 0; --u) {
-      float& d = dist[std::size_t(v) * W + u];
-      if (u + 1 < W) d = std::min(d, dist[std::size_t(v) * W + u + 1] + 1.0f);
-      if (v + 1 < H) {
-        d = std::min(d, dist[std::size_t(v + 1) * W + u] + 1.0f);
-        if (u + 1 < W) d = std::min(d, dist[std::size_t(v + 1) * W + u + 1] + kDiag);
-        if (u > 0) d = std::min(d, dist[std::size_t(v + 1) * W + u - 1] + kDiag);
-      }
-    }
-  const float inv_f = 1.0f / static_cast<float>(std::min(frame.camera.fx, frame.camera.fy));
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const float d = dist[std::size_t(v) * W + u];
-      const float z = depthAt(u, v);
-      if (d < kCap && valid(z)) limit[std::size_t(v) * W + u] = std::max(min_limit, factor * (d + 0.5f) * z * inv_f);
-    }
-}
-
-}  // namespace
 
 IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera) {
   frame.validate();
@@ -388,9 +320,18 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   }
   for (float m : tile_max_depth_) frame_far = std::max(frame_far, m);
   const bool rim_limit = config_.rim_behind_factor > 0;
-  if (rim_limit)
-    rimBehindLimits(frame, dmin, dmax, trunc, sigma_scale, default_sigma, static_cast<float>(config_.rim_behind_factor),
-                    static_cast<float>(voxel_size_), behind_limit_, rim_distance_px_);
+  if (rim_limit) {
+    RimLimitParams rim;
+    rim.min_depth_m = dmin;
+    rim.max_depth_m = dmax;
+    rim.truncation_m = trunc;
+    rim.sigma_scale = sigma_scale;
+    rim.default_sigma_m = default_sigma;
+    rim.factor = static_cast<float>(config_.rim_behind_factor);
+    rim.max_gap_px = config_.rim_jump_gap_px;
+    rim.min_limit_m = static_cast<float>(voxel_size_);
+    rimBehindLimits(frame, rim, behind_limit_, rim_distance_px_);
+  }
   const float* behind_limit = rim_limit ? behind_limit_.data() : nullptr;
 
   // 1. Blocks to visit: those holding the truncation band of a (sub-sampled) pixel ray, and,

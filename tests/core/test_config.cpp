@@ -131,6 +131,8 @@ TEST(Config, WrongTypesAndInvalidValues) {
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("min_model_overlap_fraction"), std::string::npos);
   s.overrides = {"fusion.rim_behind_factor=-1"};
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("fusion.rim_behind_factor must be >= 0"), std::string::npos);
+  s.overrides = {"fusion.rim_jump_gap_px=65"};
+  EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("fusion.rim_jump_gap_px must be in [0, 64]"), std::string::npos);
 }
 
 TEST(Config, EmptyFileKeepsDefaultsAndMissingFileIsInputError) {

@@ -62,6 +62,10 @@ struct FusionConfig {
   /// 0 = off (the default: with noisy low-resolution stereo, spurious jumps cost coverage;
   /// docs/results/fusion.md).
   double rim_behind_factor = 0.0;
+  /// The far side of such a jump may lie up to this many invalid pixels away (stereo depth edges
+  /// are masked, stereo_edge_mask_px + stereo_edge_mask_background_px, so a rim's neighbours are
+  /// usually invalid); a gap wider than this is no jump.
+  int rim_jump_gap_px = 8;
   /// Stereo depth (fuse on stereo sequences): pixels within this many pixels of a depth edge
   /// (a neighbour invalid or more than stereo_edge_jump_px of disparity away) are dropped before
   /// integration; block matching smears the foreground across such edges. 0 = off.
