@@ -384,32 +384,37 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
           }
         }
     }
-    for (const auto& full : intervals) {
-      // A foot that must fit for every yaw of the full interval may not fit on a narrow block
-      // (a 0.2 m wide, 15 deg tilted cinder block with yaw +-pi/8); the region is then offered
-      // for a narrower yaw interval about the same direction (halved down to min_yaw_half_range_rad), which
-      // is just as conservative for the yaws it states.
-      std::array<double, 2> iv = full;
-      FootHalfspaces fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
-      ConvexPolygon2 centres = footCentreSet(fh, 0.5 * (iv[0] + iv[1]));
-      const double mid = 0.5 * (full[0] + full[1]), full_half = 0.5 * (full[1] - full[0]);
-      const double narrowest = narrowestHalfRange(config, full_half);
-      for (double half = 0.5 * full_half; centres.empty() && half >= narrowest * (1 - 1e-9); half *= 0.5) {
-        iv = {mid - half, mid + half};
-        fh = shrinkForFoot(poly, patch, iv[0], iv[1]);
-        centres = footCentreSet(fh, mid);
-      }
-      if (centres.empty()) continue;  // the region is smaller than a foot
+    auto offer = [&](double yaw_min, double yaw_max) {
+      const FootHalfspaces fh = shrinkForFoot(poly, patch, yaw_min, yaw_max);
+      if (footCentreSet(fh, 0.5 * (yaw_min + yaw_max)).empty()) return false;  // smaller than a foot
       SafeRegion region;
       region.plane = seg.fit.plane;
       region.polygon = poly;
       region.A = fh.A;
       region.b = fh.b;
-      region.yaw_min_rad = iv[0];
-      region.yaw_max_rad = iv[1];
+      region.yaw_min_rad = yaw_min;
+      region.yaw_max_rad = yaw_max;
       region.area_m2 = poly.area();
       region.mean_observations = n_obs > 0 ? obs / n_obs : seg.mean_observations;
       regions.push_back(std::move(region));
+      return true;
+    };
+    for (const auto& full : intervals) {
+      // A foot that must fit for every yaw of the full interval may not fit on a narrow block
+      // (a 0.2 m wide, 15 deg tilted cinder block with yaw +-pi/8); the region is then offered
+      // for narrower yaw intervals (halved down to min_yaw_half_range_rad), each just as
+      // conservative for the yaws it states: the one about the same direction and the two at the
+      // full interval's ends, so that a foot on a narrow top can still turn out (a turned stance
+      // foot reaches farther diagonally: a long step over a gap may need it).
+      if (offer(full[0], full[1])) continue;
+      const double mid = 0.5 * (full[0] + full[1]), full_half = 0.5 * (full[1] - full[0]);
+      const double narrowest = narrowestHalfRange(config, full_half);
+      for (double half = 0.5 * full_half; half >= narrowest * (1 - 1e-9); half *= 0.5) {
+        if (!offer(mid - half, mid + half)) continue;
+        offer(full[0], full[0] + 2 * half);
+        offer(full[1] - 2 * half, full[1]);
+        break;
+      }
     }
   }
   return regions;

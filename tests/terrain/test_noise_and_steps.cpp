@@ -239,3 +239,33 @@ TEST(Coverage, CountsFootCentresOnOneTopNotAcrossAStep) {
   EXPECT_GT(across.steppable_area_m2, tops.steppable_area_m2 + 0.01);
   EXPECT_LT(across.coverage, tops.coverage - 0.1) << across.coverage;
 }
+
+// A tilted cinder block turned 0.05 rad off the heading is too narrow for the foot at every yaw
+// of heading +-pi/8: besides the interval about the heading (+-pi/16) the top is offered for the
+// two halves at the interval's ends, so that a foot on it can still turn out by up to pi/8 (a
+// turned stance foot reaches farther diagonally, which a long step over a gap may need), and
+// every placement any of them allows stays on the top.
+TEST(NarrowTop, IsAlsoOfferedForTheEndsOfTheYawInterval) {
+  BlockField field;
+  Block b = block(0.1, 0.49, -0.095, 0.095, 0.2, 15.0);
+  b.tilt_direction_rad = kPi / 2;
+  b.yaw_rad = 0.05;
+  field.blocks = {b};
+  const Heightmap map = field.rasterize(GridGeometry::covering(-0.1, 0.7, -0.3, 0.3, 0.01), 0.0f, 1);
+  const auto seg = segmentTerrain(map, TerrainConfig{}, FootConfig{});
+  const double w = TerrainConfig{}.yaw_half_range_rad;
+  auto offered = [&](double lo, double hi) {
+    for (const auto& r : seg.regions.regions)
+      if (std::abs(r.yaw_min_rad - lo) < 1e-9 && std::abs(r.yaw_max_rad - hi) < 1e-9) return true;
+    return false;
+  };
+  EXPECT_FALSE(offered(-w, w)) << "the full interval does not fit this top";
+  EXPECT_TRUE(offered(-w / 2, w / 2));
+  EXPECT_TRUE(offered(-w, 0.0));
+  EXPECT_TRUE(offered(0.0, w));
+  bool turned_out = false;
+  for (const auto& r : seg.regions.regions) turned_out = turned_out || r.containsFoot(0.3, 0.0, -0.35, 1e-9);
+  EXPECT_TRUE(turned_out) << "a foot at the top's centre turned out by 0.35 rad";
+  EXPECT_EQ(test::samplePlacements(seg, map.geometry, FootConfig{}, 3000).off_segment, 0);
+  EXPECT_EQ(evaluateRegions(seg.regions, field.query(), contactPatch(FootConfig{}), RegionEvalOptions{}).unsupported_area_m2, 0.0);
+}
