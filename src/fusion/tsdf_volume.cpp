@@ -286,7 +286,6 @@ void TsdfVolume::markCarvingCandidates(const FusionFrame& frame, const Eigen::Is
   }
 }
 
-
 IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera) {
   frame.validate();
   if (!T_world_camera.matrix().allFinite()) fail(ErrorCategory::Input, "TSDF integration: camera pose is not finite");
