@@ -59,8 +59,9 @@ struct FusionConfig {
   /// times the pixel's distance to that depth jump (in pixels, times depth / focal length, a
   /// lower bound of the surface's extent towards the rim). A longer band runs past the rim into
   /// the occlusion shadow and fuses a ramp from the rim down to the floor. Never below one voxel.
-  /// 0 = off (the default: with noisy low-resolution stereo, spurious jumps cost coverage;
-  /// docs/results/fusion.md).
+  /// 0 = off (the default: its walks had feet with normals 2-3 deg off at the tops' edges, and on
+  /// quantised low-resolution stereo the matcher's disparity plateaus look like jumps and cost
+  /// floor coverage; docs/results/fusion.md).
   double rim_behind_factor = 0.0;
   /// The far side of such a jump may lie up to this many invalid pixels away (stereo depth edges
   /// are masked, stereo_edge_mask_px + stereo_edge_mask_background_px, so a rim's neighbours are
