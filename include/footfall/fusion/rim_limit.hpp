@@ -6,9 +6,10 @@
 
 namespace footfall::fusion {
 
-/// What `rimBehindLimits` needs of the volume's configuration for one frame.
+/// What `rimBehindLimits` needs of the volume's configuration for one frame (defaults: those of
+/// FusionConfig at 1 cm voxels; TsdfVolume fills it from its configuration).
 struct RimLimitParams {
-  float min_depth_m = 0.1f;   ///< valid depth range
+  float min_depth_m = 0.3f;   ///< valid depth range
   float max_depth_m = 6.0f;
   float truncation_m = 0.04f;  ///< band = max(truncation, sigma_scale * sigma) at each pixel
   float sigma_scale = 3.0f;
