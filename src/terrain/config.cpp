@@ -40,6 +40,10 @@ void TerrainConfig::visitFields(ConfigVisitor& v) {
   v.field("max_height_step_m", max_height_step_m, "neighbouring cells further apart in height belong to different segments");
   v.field("grow_tolerance_m", grow_tolerance_m, "edge cells join a segment when within this (+2 sigma) of its plane");
   v.field("min_segment_area_m2", min_segment_area_m2, "drop planar segments smaller than this");
+  v.field("split_normal_difference_deg", split_normal_difference_deg,
+          "cut a segment where its two sides' planes differ in normal by this much (0 = never)");
+  v.field("split_min_residual_reduction", split_min_residual_reduction,
+          "a cut must remove this fraction of the segment's squared plane residual");
   v.field("min_region_area_m2", min_region_area_m2, "drop regions smaller than this");
   v.field("step_up_margin_m", step_up_margin_m, "regions keep the contact patch this far from terrain rising above the segment's plane");
   v.field("step_up_height_m", step_up_height_m, "a neighbouring cell this far (+2 sigma) above the segment's plane is a step up");
@@ -74,6 +78,10 @@ void TerrainConfig::validate() const {
   if (!(max_height_step_m > 0)) fail(ErrorCategory::Config, "terrain.max_height_step_m must be positive");
   if (!(grow_tolerance_m >= 0)) fail(ErrorCategory::Config, "terrain.grow_tolerance_m must be >= 0");
   if (!(min_segment_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_segment_area_m2 must be >= 0");
+  if (!(split_normal_difference_deg >= 0 && split_normal_difference_deg < 90))
+    fail(ErrorCategory::Config, "terrain.split_normal_difference_deg must be in [0, 90), got {}", split_normal_difference_deg);
+  if (!(split_min_residual_reduction >= 0 && split_min_residual_reduction <= 1))
+    fail(ErrorCategory::Config, "terrain.split_min_residual_reduction must be in [0, 1], got {}", split_min_residual_reduction);
   if (!(min_region_area_m2 >= 0)) fail(ErrorCategory::Config, "terrain.min_region_area_m2 must be >= 0");
   if (!(step_up_margin_m >= 0)) fail(ErrorCategory::Config, "terrain.step_up_margin_m must be >= 0, got {}", step_up_margin_m);
   if (!(step_up_height_m > 0)) fail(ErrorCategory::Config, "terrain.step_up_height_m must be positive, got {}", step_up_height_m);

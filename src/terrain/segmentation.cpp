@@ -18,6 +18,7 @@
 #include "footfall/core/error.hpp"
 #include "footfall/core/log.hpp"
 #include "footfall/terrain/regions.hpp"
+#include "footfall/terrain/segment_split.hpp"
 
 namespace footfall::terrain {
 namespace {
@@ -826,38 +827,63 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
   for (std::size_t i = core_cells; i < grow.size(); ++i)
     candidates[static_cast<std::size_t>(root[static_cast<std::size_t>(label[grow[i]])])]->cells.emplace_back(grow[i] / C, grow[i] % C);
   const double cos_max_slope = std::cos(degToRad(config.max_slope_deg));
-  parallelFor(static_cast<int>(clusters), config.threads, [&](int k) {
-    auto& slot = candidates[static_cast<std::size_t>(k)];
-    if (!slot) return;
-    Segment& seg = *slot;
+  // Observation mean, plane, residual and slope checks, floor removal; false = drop it.
+  auto fitSegment = [&](Segment& seg) {
     seg.area_m2 = static_cast<double>(seg.cells.size()) * cell_area;
-    bool keep = seg.area_m2 >= config.min_segment_area_m2;
-    if (keep) {
-      double obs = 0.0;
-      if (map.observations.size() != 0)
-        for (const auto& p : seg.cells) obs += map.observations(p.x(), p.y());
-      seg.mean_observations = obs / static_cast<double>(seg.cells.size());
-      const auto fit = fitCells(map, seg.cells);
-      keep = fit.has_value();
-      if (keep) {
-        seg.fit = *fit;
-        keep = seg.fit.rms_residual_m <= config.max_fit_residual_m && seg.fit.plane.normal.z() >= cos_max_slope;
-      }
-    }
-    if (keep && config.remove_ground) {
+    if (seg.area_m2 < config.min_segment_area_m2) return false;
+    double obs = 0.0;
+    if (map.observations.size() != 0)
+      for (const auto& p : seg.cells) obs += map.observations(p.x(), p.y());
+    seg.mean_observations = obs / static_cast<double>(seg.cells.size());
+    const auto fit = fitCells(map, seg.cells);
+    if (!fit) return false;
+    seg.fit = *fit;
+    if (!(seg.fit.rms_residual_m <= config.max_fit_residual_m && seg.fit.plane.normal.z() >= cos_max_slope)) return false;
+    if (config.remove_ground) {
       // The floor is known in the humanoid frame (the robot stands on it): drop near-horizontal
       // segments at its level, as the paper did before fitting regions.
       double mean_z = 0.0;
       for (const auto& p : seg.cells) mean_z += map.height(p.x(), p.y());
       mean_z /= static_cast<double>(seg.cells.size());
       if (std::abs(mean_z - config.ground_height_m) <= config.ground_tolerance_m && seg.fit.plane.tiltRad() <= degToRad(5.0))
-        keep = false;
+        return false;
     }
-    if (!keep) slot.reset();
+    return true;
+  };
+  parallelFor(static_cast<int>(clusters), config.threads, [&](int k) {
+    auto& slot = candidates[static_cast<std::size_t>(k)];
+    if (slot && !fitSegment(*slot)) slot.reset();
   });
   std::vector<Segment> segments;
   for (auto& slot : candidates)
     if (slot) segments.push_back(std::move(*slot));
+
+  // 4a. A segment whose faces differ in tilt (a block tilted 2 deg among flat ones, within the
+  // growth's tolerances all along on a fused map) is cut into its faces (segment_split.hpp),
+  // each refitted.
+  if (config.split_normal_difference_deg > 0) {
+    SegmentSplitOptions split;
+    split.min_normal_difference_deg = config.split_normal_difference_deg;
+    split.min_residual_reduction = config.split_min_residual_reduction;
+    split.min_piece_area_m2 = config.min_segment_area_m2;
+    std::vector<std::vector<Segment>> pieces(segments.size());
+    parallelFor(static_cast<int>(segments.size()), config.threads, [&](int n) {
+      const auto k = static_cast<std::size_t>(n);
+      auto parts = splitByTilt(map, segments[k].cells, split);
+      if (parts.size() == 1 && parts.front().size() == segments[k].cells.size()) {
+        pieces[k].push_back(std::move(segments[k]));
+        return;
+      }
+      for (auto& cells : parts) {
+        Segment piece;
+        piece.cells = std::move(cells);
+        if (fitSegment(piece)) pieces[k].push_back(std::move(piece));
+      }
+    });
+    segments.clear();
+    for (auto& list : pieces)
+      for (auto& piece : list) segments.push_back(std::move(piece));
+  }
   // Segment ids and the label layer from the segment list.
   auto relabel = [&] {
     std::fill(label, label + N, -1);
