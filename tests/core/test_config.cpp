@@ -133,6 +133,12 @@ TEST(Config, WrongTypesAndInvalidValues) {
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("fusion.rim_behind_factor must be >= 0"), std::string::npos);
   s.overrides = {"fusion.rim_jump_gap_px=65"};
   EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("fusion.rim_jump_gap_px must be in [0, 64]"), std::string::npos);
+  s.overrides = {"terrain.split_normal_difference_deg=-1"};
+  EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("terrain.split_normal_difference_deg must be in [0, 90)"), std::string::npos);
+  s.overrides = {"terrain.split_min_residual_reduction=1.5"};
+  EXPECT_NE(errorOf([&] { loadConfig(s); }, ErrorCategory::Config).find("terrain.split_min_residual_reduction must be in [0, 1]"), std::string::npos);
+  s.overrides = {"terrain.split_normal_difference_deg=1.5"};
+  EXPECT_DOUBLE_EQ(loadConfig(s).terrain.split_normal_difference_deg, 1.5);
 }
 
 TEST(Config, EmptyFileKeepsDefaultsAndMissingFileIsInputError) {

@@ -128,15 +128,15 @@ TEST(SegmentSplit, RegionsOnATiltedTopAmongFlatOnesTakeItsPlane) {
   Heightmap map = field.rasterize(GridGeometry::covering(0, 0.6, 0, 1.2, 0.01));
   fuseLike(map);
   const Plane truth = field.blocks[2].topPlane();
-  TerrainConfig joined;
-  joined.split_normal_difference_deg = 0.0;
-  const auto before = segmentTerrain(map, joined, FootConfig{});
+  const auto before = segmentTerrain(map, TerrainConfig{}, FootConfig{});  // the split is off by default
   const int joined_segment = segmentAt(before, map.geometry, 0.3, 0.6);
   ASSERT_GE(joined_segment, 0);
   EXPECT_EQ(segmentAt(before, map.geometry, 0.3, 0.4), joined_segment) << "the growth no longer joins the tops: the test proves nothing";
   EXPECT_GT(angleDeg(before.segments[static_cast<std::size_t>(joined_segment)].fit.plane.normal, truth.normal), 1.2);
 
-  const auto after = segmentTerrain(map, TerrainConfig{}, FootConfig{});
+  TerrainConfig split;
+  split.split_normal_difference_deg = 1.5;
+  const auto after = segmentTerrain(map, split, FootConfig{});
   const int own = segmentAt(after, map.geometry, 0.3, 0.6);
   ASSERT_GE(own, 0);
   EXPECT_NE(segmentAt(after, map.geometry, 0.3, 0.4), own);

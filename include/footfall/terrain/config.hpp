@@ -47,10 +47,13 @@ struct TerrainConfig {
   double max_height_step_m = 0.015;        ///< neighbouring cells further apart in height split
   double grow_tolerance_m = 0.004;         ///< edge cells join a segment within this of its plane (+2 sigma)
   double min_segment_area_m2 = 0.02;       ///< smaller segments are dropped before region search
-  /// A segment is cut along a grid row or column where its two sides' planes differ in normal
-  /// by this much (faces of different tilt joined within the growth's tolerances; see
-  /// segment_split.hpp): the commanded foot normal must stay within 2 deg of the face. 0 = off.
-  double split_normal_difference_deg = 1.5;
+  /// A segment is cut along grid rows or columns where a slab or side of it and the rest have
+  /// planes whose normals differ by this much (faces of different tilt joined within the
+  /// growth's tolerances; see segment_split.hpp), so a foot is commanded within ~0.5 deg of its
+  /// face instead of up to 3 deg off. 0 = off, the default: 1.5 gives random courses' tilted
+  /// tops their own planes, but the drc-trials stereo walk then ends at a marginal step-down
+  /// (docs/results/segmentation.md, 2026-12-20, night).
+  double split_normal_difference_deg = 0.0;
   double split_min_residual_reduction = 0.15;  ///< fraction of the segment's squared residual a cut must remove
 
   // Convex inner regions and foot shrinkage.

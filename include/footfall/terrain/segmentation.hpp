@@ -5,6 +5,7 @@
 //   3. cluster planar cells into connected segments (height continuity and normal similarity),
 //      then grow each segment over the edge cells that lie on its plane;
 //   4. plane fit per segment with residual check, optional floor removal, small segments dropped;
+//      a segment whose faces differ in tilt is cut into them (segment_split.hpp);
 //   5. convex regions per segment (inner regions, or the paper's convex hull as a baseline);
 //   6. foot shrinkage into half-spaces in (x, y, yaw) for each region's yaw interval.
 
