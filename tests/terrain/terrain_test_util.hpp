@@ -1,13 +1,27 @@
 #pragma once
-// Helpers shared by the terrain tests: the exact "patch on its segment" check and random
-// foot placements inside regions.
+// Helpers shared by the terrain tests: hand-built blocks, the exact "patch on its segment"
+// check and random foot placements inside regions.
 
 #include <random>
 
+#include "footfall/core/angles.hpp"
 #include "footfall/core/robot.hpp"
+#include "footfall/terrain/block_field.hpp"
 #include "footfall/terrain/segmentation.hpp"
 
 namespace footfall::test {
+
+/// A block whose top spans [x0, x1] x [y0, y1] at height z (at its centre), tilted by tilt_deg
+/// about the axis given by tilt_dir_rad (BlockField's convention).
+inline terrain::Block block(double x0, double x1, double y0, double y1, double z, double tilt_deg = 0.0, double tilt_dir_rad = 0.0) {
+  terrain::Block b;
+  b.center = Eigen::Vector2d(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+  b.size = Eigen::Vector2d(x1 - x0, y1 - y0);
+  b.top_height_m = z;
+  b.tilt_rad = degToRad(tilt_deg);
+  b.tilt_direction_rad = tilt_dir_rad;
+  return b;
+}
 
 /// True if every point of the contact patch (2 mm lattice, edges included, shrunk by 1 um so a
 /// patch flush with an edge stays inside) lies in a cell labelled `segment`.

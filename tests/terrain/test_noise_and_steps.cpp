@@ -18,14 +18,7 @@ namespace {
 
 GridGeometry grid(double x0, double x1, double y0, double y1) { return GridGeometry::covering(x0, x1, y0, y1, 0.01); }
 
-Block block(double x0, double x1, double y0, double y1, double z, double tilt_deg = 0.0) {
-  Block b;
-  b.center = Eigen::Vector2d(0.5 * (x0 + x1), 0.5 * (y0 + y1));
-  b.size = Eigen::Vector2d(x1 - x0, y1 - y0);
-  b.top_height_m = z;
-  b.tilt_rad = degToRad(tilt_deg);
-  return b;
-}
+using test::block;
 
 // Half extent along x of the 0.21 x 0.11 contact patch swept over yaw +-pi/8.
 const double kSweptX = std::hypot(0.105, 0.055) * std::cos(std::atan2(0.055, 0.105) - kPi / 8);

@@ -11,20 +11,14 @@
 #include "footfall/terrain/block_field.hpp"
 #include "footfall/terrain/segment_split.hpp"
 #include "footfall/terrain/segmentation.hpp"
+#include "terrain/terrain_test_util.hpp"
 
 using namespace footfall;
 using namespace footfall::terrain;
 
 namespace {
 
-Block block(double x0, double x1, double y0, double y1, double z, double tilt_deg = 0.0) {
-  Block b;
-  b.center = Eigen::Vector2d(0.5 * (x0 + x1), 0.5 * (y0 + y1));
-  b.size = Eigen::Vector2d(x1 - x0, y1 - y0);
-  b.top_height_m = z;
-  b.tilt_rad = degToRad(tilt_deg);
-  return b;
-}
+using test::block;
 
 /// A row of 0.4 x 0.2 m tops along y at 0.2 m, the one at `tilted` pitched by `tilt_deg` about
 /// its centre (its ends 7 mm above and below its flat neighbours for 2 deg).

@@ -17,15 +17,7 @@ namespace {
 // Block edges at multiples of 1 cm meet the cell boundaries of these grids exactly.
 GridGeometry grid(double x0, double x1, double y0, double y1) { return GridGeometry::covering(x0, x1, y0, y1, 0.01); }
 
-Block block(double x0, double x1, double y0, double y1, double z, double tilt_deg = 0.0, double tilt_dir = 0.0) {
-  Block b;
-  b.center = Eigen::Vector2d(0.5 * (x0 + x1), 0.5 * (y0 + y1));
-  b.size = Eigen::Vector2d(x1 - x0, y1 - y0);
-  b.top_height_m = z;
-  b.tilt_rad = degToRad(tilt_deg);
-  b.tilt_direction_rad = tilt_dir;
-  return b;
-}
+using test::block;
 
 SegmentationResult run(const Heightmap& map, const TerrainConfig& config = {}, RegionShape shape = RegionShape::Inner) {
   return segmentTerrain(map, config, FootConfig{}, shape);
