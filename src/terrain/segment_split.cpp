@@ -5,56 +5,10 @@
 #include <optional>
 
 #include "footfall/core/angles.hpp"
+#include "footfall/terrain/plane_moments.hpp"
 
 namespace footfall::terrain {
 namespace {
-
-/// Sums of a cell set for the least-squares plane z = a x + b y + c and its squared residual.
-struct Sums {
-  double n = 0, x = 0, y = 0, z = 0, xx = 0, xy = 0, yy = 0, xz = 0, yz = 0, zz = 0;
-  void add(double px, double py, double pz) {
-    n += 1;
-    x += px;
-    y += py;
-    z += pz;
-    xx += px * px;
-    xy += px * py;
-    yy += py * py;
-    xz += px * pz;
-    yz += py * pz;
-    zz += pz * pz;
-  }
-  Sums& operator+=(const Sums& o) {
-    n += o.n, x += o.x, y += o.y, z += o.z, xx += o.xx, xy += o.xy, yy += o.yy, xz += o.xz, yz += o.yz, zz += o.zz;
-    return *this;
-  }
-  Sums operator-(const Sums& o) const {
-    Sums d = *this;
-    d.n -= o.n, d.x -= o.x, d.y -= o.y, d.z -= o.z, d.xx -= o.xx, d.xy -= o.xy, d.yy -= o.yy, d.xz -= o.xz, d.yz -= o.yz,
-        d.zz -= o.zz;
-    return d;
-  }
-};
-
-struct SideFit {
-  Eigen::Vector3d normal;
-  double sse = 0.0;  ///< squared vertical residual
-};
-
-std::optional<SideFit> fitSums(const Sums& s) {
-  if (s.n < 3) return std::nullopt;
-  const double inv = 1.0 / s.n;
-  const double mx = s.x * inv, my = s.y * inv, mz = s.z * inv;
-  const double cxx = s.xx * inv - mx * mx, cxy = s.xy * inv - mx * my, cyy = s.yy * inv - my * my;
-  const double cxz = s.xz * inv - mx * mz, cyz = s.yz * inv - my * mz, czz = s.zz * inv - mz * mz;
-  const double det = cxx * cyy - cxy * cxy;
-  if (!(det > 1e-9 * (cxx + cyy) * (cxx + cyy)) || !(cxx > 0) || !(cyy > 0)) return std::nullopt;  // a line of cells
-  const double a = (cyy * cxz - cxy * cyz) / det, b = (cxx * cyz - cxy * cxz) / det;
-  SideFit f;
-  f.normal = Eigen::Vector3d(-a, -b, 1.0).normalized();
-  f.sse = std::max(0.0, s.n * (czz - a * cxz - b * cyz));
-  return f;
-}
 
 class Splitter {
  public:
@@ -96,14 +50,14 @@ class Splitter {
       out.push_back(std::move(piece));
       return;
     }
-    Sums total;
+    PlaneMoments total;
     for (int i : piece) {
       double x, y, z;
       if (!interior_[static_cast<std::size_t>(i)]) continue;
       point(i, x, y, z);
-      total.add(x, y, z);
+      total.add(Eigen::Vector3d(x, y, z));
     }
-    const auto whole = fitSums(total);
+    const auto whole = total.heightFit();
     if (!whole || !(whole->sse > 0)) {
       out.push_back(std::move(piece));
       return;
@@ -126,24 +80,24 @@ class Splitter {
       const int bins = hi - lo + 1;
       if (bins < 2 * min_bins_) continue;
       // prefix[j]: sums of bins 0 .. j-1.
-      std::vector<Sums> prefix(static_cast<std::size_t>(bins) + 1);
+      std::vector<PlaneMoments> prefix(static_cast<std::size_t>(bins) + 1);
       for (int i : piece) {
         if (!interior_[static_cast<std::size_t>(i)]) continue;
         double x, y, z;
         point(i, x, y, z);
-        prefix[static_cast<std::size_t>(cells_[static_cast<std::size_t>(i)][axis] - lo) + 1].add(x, y, z);
+        prefix[static_cast<std::size_t>(cells_[static_cast<std::size_t>(i)][axis] - lo) + 1].add(Eigen::Vector3d(x, y, z));
       }
-      for (std::size_t k = 1; k < prefix.size(); ++k) prefix[k] += prefix[k - 1];
+      for (std::size_t k = 1; k < prefix.size(); ++k) prefix[k].add(prefix[k - 1]);
       // Slab = bins from .. to-1; the parts of the rest are empty or min_bins_ deep.
       for (int from = 0; from + min_bins_ <= bins; from = from == 0 ? min_bins_ : from + 1) {
         const int to_max = from == 0 ? bins - min_bins_ : std::min(bins, from + max_slab_bins_);
         for (int to = from + min_bins_; to <= to_max; to = to == bins - min_bins_ ? bins : to + 1) {
           if (from == 0 && to == bins) continue;
           if (to < bins && bins - to < min_bins_) continue;
-          const Sums slab = prefix[static_cast<std::size_t>(to)] - prefix[static_cast<std::size_t>(from)];
-          const Sums rest = total - slab;
+          const PlaneMoments slab = prefix[static_cast<std::size_t>(to)].minus(prefix[static_cast<std::size_t>(from)]);
+          const PlaneMoments rest = total.minus(slab);
           if (slab.n < min_interior_cells_ || rest.n < min_interior_cells_) continue;
-          const auto fs = fitSums(slab), fr = fitSums(rest);
+          const auto fs = slab.heightFit(), fr = rest.heightFit();
           if (!fs || !fr || fs->normal.dot(fr->normal) > cos_split_) continue;
           const double sse = fs->sse + fr->sse;
           if (sse < best_sse) {

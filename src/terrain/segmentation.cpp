@@ -17,6 +17,7 @@
 #include "footfall/core/angles.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/log.hpp"
+#include "footfall/terrain/plane_moments.hpp"
 #include "footfall/terrain/regions.hpp"
 #include "footfall/terrain/segment_split.hpp"
 
@@ -98,34 +99,6 @@ void parallelFor(int n, int threads, const Body& body) {
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
 }
-
-/// Sums of 1, p and p p^T of a point set: the total least-squares plane of a union of sets is
-/// that of the summed moments.
-struct Moments {
-  double n = 0.0;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-  void add(const Eigen::Vector3d& p) {
-    n += 1.0;
-    sum += p;
-    outer.noalias() += p * p.transpose();
-  }
-  void add(const Moments& o) {
-    n += o.n;
-    sum += o.sum;
-    outer += o.outer;
-  }
-  /// Unit normal (sign arbitrary) of the plane, nullopt for fewer than 3 or collinear points.
-  std::optional<Eigen::Vector3d> normal() const {
-    if (n < 3) return std::nullopt;
-    const Eigen::Vector3d mean = sum / n;
-    const Eigen::Matrix3d scatter = outer / n - mean * mean.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-    const Eigen::Vector3d ev = eig.eigenvalues();
-    if (!(ev(1) > 1e-12 * std::max(1.0, ev(2)))) return std::nullopt;
-    return Eigen::Vector3d(eig.eigenvectors().col(0));
-  }
-};
 
 /// Rows per band of the surface analysis: fixed, so the result does not depend on the number
 /// of threads (each band restarts its sliding sums).
@@ -770,9 +743,9 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
     std::vector<char> may_merge(clusters, 0);
     for (const Contact& ct : contacts)
       if (ct.compatible) may_merge[static_cast<std::size_t>(ct.a)] = may_merge[static_cast<std::size_t>(ct.b)] = 1;
-    std::vector<Moments> moments;
+    std::vector<PlaneMoments> moments;
     if (std::any_of(may_merge.begin(), may_merge.end(), [](char m) { return m != 0; })) {
-      moments.assign(clusters, Moments{});
+      moments.assign(clusters, PlaneMoments{});
       for (int r = 0; r < R; ++r)
         for (int c = 0; c < C; ++c) {
           const int l = label[static_cast<std::size_t>(r) * C + c];
@@ -789,7 +762,7 @@ SegmentationResult segmentTerrain(const Heightmap& map, const TerrainConfig& con
         for (int j : members[static_cast<std::size_t>(rb)])
           ok = ok && core_plane[static_cast<std::size_t>(i)].normal.dot(core_plane[static_cast<std::size_t>(j)].normal) >= cos_merge;
       if (!ok) continue;
-      Moments merged = moments[static_cast<std::size_t>(ra)];
+      PlaneMoments merged = moments[static_cast<std::size_t>(ra)];
       merged.add(moments[static_cast<std::size_t>(rb)]);
       const auto merged_normal = merged.normal();
       if (!merged_normal) continue;

@@ -85,9 +85,8 @@ TEST(SegmentSplit, ATiltedTopAmongFlatOnesIsCutOutAtItsSeams) {
 TEST(SegmentSplit, ANoisyFlatTopStaysWhole) {
   BlockField field;
   field.blocks = {block(0.1, 0.7, 0.1, 0.7, 0.2)};
-  Heightmap map = field.rasterize(GridGeometry::covering(0, 0.8, 0, 0.8, 0.01));
-  fuseLike(map);
   for (unsigned seed : {3u, 4u, 5u}) {
+    Heightmap map = field.rasterize(GridGeometry::covering(0, 0.8, 0, 0.8, 0.01));
     fuseLike(map, seed);
     const auto cells = knownCellsAbove(map, 0.1);
     const auto pieces = splitByTilt(map, cells);
