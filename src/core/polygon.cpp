@@ -38,8 +38,15 @@ bool Halfspaces2::contains(const Eigen::Vector2d& p, double tolerance) const {
 }
 
 double Halfspaces2::maxViolation(const Eigen::Vector2d& p) const {
-  if (b.size() == 0) return -std::numeric_limits<double>::infinity();
-  return (A * p - b).maxCoeff();
+  // Row by row: `(A * p - b).maxCoeff()` evaluates the product into a heap temporary, and
+  // containment tests run per cell and per sample.
+  double worst = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < b.size(); ++i) {
+    const double v = A(i, 0) * p.x() + A(i, 1) * p.y() - b(i);
+    if (std::isnan(v)) return v;  // a NaN point is in no polygon
+    worst = std::max(worst, v);
+  }
+  return worst;
 }
 
 ConvexPolygon2 ConvexPolygon2::fromVertices(const std::vector<Eigen::Vector2d>& points) {

@@ -239,28 +239,51 @@ std::vector<Eigen::Vector2d> CellMask::cornerPoints() const {
   return pts;
 }
 
-CellMask opened(const CellMask& mask, int k) {
-  // One pass along rows or columns with a running count of the inside cells in the window:
-  // erosion keeps a cell whose whole window is inside, dilation one whose window has any.
-  auto pass = [&](const std::vector<unsigned char>& in, bool along_rows, bool erode) {
-    std::vector<unsigned char> out(in.size(), 0);
-    const int n = along_rows ? mask.cols : mask.rows, lines = along_rows ? mask.rows : mask.cols;
-    const std::size_t step = along_rows ? 1 : static_cast<std::size_t>(mask.cols);
-    for (int l = 0; l < lines; ++l) {
-      const std::size_t first = along_rows ? static_cast<std::size_t>(l) * mask.cols : static_cast<std::size_t>(l);
-      auto at = [&](int j) { return j >= 0 && j < n ? static_cast<int>(in[first + static_cast<std::size_t>(j) * step]) : 0; };
+namespace {
+
+/// One separable pass of a (2 k + 1)-cell window along every row (horizontal) or every column
+/// (vertical) of a rows x cols 0/1 raster, cells outside counting as 0: erosion keeps a cell
+/// whose whole window is inside, dilation one whose window holds any inside cell. The vertical
+/// pass runs row by row over per-column window counts, so both passes read memory in order.
+std::vector<unsigned char> windowPass(const std::vector<unsigned char>& in, int rows, int cols, int k, bool horizontal, bool erode) {
+  std::vector<unsigned char> out(in.size(), 0);
+  const int full = 2 * k + 1;
+  if (horizontal) {
+    for (int r = 0; r < rows; ++r) {
+      const unsigned char* row = in.data() + static_cast<std::size_t>(r) * cols;
+      unsigned char* dst = out.data() + static_cast<std::size_t>(r) * cols;
       int count = 0;
-      for (int j = -k; j < k; ++j) count += at(j);
-      for (int i = 0; i < n; ++i) {
-        count += at(i + k);
-        out[first + static_cast<std::size_t>(i) * step] = (erode ? count == 2 * k + 1 : count > 0) ? 1 : 0;
-        count -= at(i - k);
+      for (int j = 0; j < std::min(k, cols); ++j) count += row[j];
+      for (int c = 0; c < cols; ++c) {
+        if (c + k < cols) count += row[c + k];
+        dst[c] = (erode ? count == full : count > 0) ? 1 : 0;
+        if (c - k >= 0) count -= row[c - k];
       }
     }
     return out;
+  }
+  std::vector<int> count(static_cast<std::size_t>(cols), 0);
+  auto addRow = [&](int r, int sign) {
+    const unsigned char* row = in.data() + static_cast<std::size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c) count[static_cast<std::size_t>(c)] += sign * row[c];
   };
+  for (int r = 0; r < std::min(k, rows); ++r) addRow(r, 1);
+  for (int r = 0; r < rows; ++r) {
+    if (r + k < rows) addRow(r + k, 1);
+    unsigned char* dst = out.data() + static_cast<std::size_t>(r) * cols;
+    for (int c = 0; c < cols; ++c) dst[c] = (erode ? count[static_cast<std::size_t>(c)] == full : count[static_cast<std::size_t>(c)] > 0) ? 1 : 0;
+    if (r - k >= 0) addRow(r - k, -1);
+  }
+  return out;
+}
+
+}  // namespace
+
+CellMask opened(const CellMask& mask, int k) {
+  // Erosion then dilation, each as a row pass and a column pass.
   CellMask out = mask;
-  out.inside = pass(pass(pass(pass(mask.inside, true, true), false, true), true, false), false, false);
+  const int R = mask.rows, C = mask.cols;
+  out.inside = windowPass(windowPass(windowPass(windowPass(mask.inside, R, C, k, true, true), R, C, k, false, true), R, C, k, true, false), R, C, k, false, false);
   return out;
 }
 
@@ -400,16 +423,18 @@ std::vector<ConvexPolygon2> innerConvexRegions(const CellMask& mask, const Inner
                 static_cast<int>(std::ceil(r.c0 + ex - 0.5 - 1e-9)), static_cast<int>(std::floor(r.c1 + 1 - ex - 0.5 + 1e-9))};
   };
   std::vector<unsigned char> uncovered = freeCell;
+  // Obstacles: the cells outside the mask that touch it (8-neighbours), in row-major order.
   std::vector<std::array<Eigen::Vector2d, 4>> obstacles;
-  for (int r = 0; r < mask.rows; ++r)
-    for (int c = 0; c < mask.cols; ++c) {
-      if (mask.at(r, c)) continue;
-      bool adjacent = false;
-      for (int dr = -1; dr <= 1 && !adjacent; ++dr)
-        for (int dc = -1; dc <= 1 && !adjacent; ++dc) adjacent = mask.at(r + dr, c + dc);
-      if (adjacent)
+  {
+    const std::vector<unsigned char> near =
+        windowPass(windowPass(mask.inside, mask.rows, mask.cols, 1, true, false), mask.rows, mask.cols, 1, false, false);
+    for (int r = 0; r < mask.rows; ++r)
+      for (int c = 0; c < mask.cols; ++c) {
+        const std::size_t i = static_cast<std::size_t>(r) * mask.cols + c;
+        if (mask.inside[i] || !near[i]) continue;
         obstacles.push_back({mask.cellCorner(r, c), mask.cellCorner(r, c + 1), mask.cellCorner(r + 1, c + 1), mask.cellCorner(r + 1, c)});
-    }
+      }
+  }
   PrefixSum cover;
   for (int k = 0; k < opt.max_regions; ++k) {
     cover.build(nv, nu, [&](int r, int c) { return static_cast<int>(uncovered[static_cast<std::size_t>(r) * nu + c]); });

@@ -329,35 +329,16 @@ std::vector<SafeRegion> segmentRegions(const Heightmap& map, Segment& seg, const
     }
     polygons = innerConvexRegions(mask, opt);
   }
-  const double res = map.geometry.resolution_m;
   for (const ConvexPolygon2& poly : polygons) {
     if (poly.empty() || poly.area() < config.min_region_area_m2) continue;
-    // Mean observation count of the segment's cells whose centres the polygon contains (only
-    // the cells of the mask inside the polygon's bounding box are visited).
+    // Mean observation count of the segment's cells whose centres the polygon contains.
     double obs = 0.0;
     int n_obs = 0;
-    if (map.observations.size() != 0) {
-      const Halfspaces2 poly_h = poly.halfspaces();
-      Eigen::Vector2d lo = poly.vertices().front(), hi = lo;
-      for (const auto& v : poly.vertices()) {
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
-      }
-      const Eigen::Vector2d corner = mask.cellCorner(0, 0);
-      const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - corner.x()) / res)) - 1);
-      const int c1 = std::min(mask.cols - 1, static_cast<int>(std::ceil((hi.x() - corner.x()) / res)) + 1);
-      const int r0 = std::max(0, static_cast<int>(std::floor((lo.y() - corner.y()) / res)) - 1);
-      const int r1 = std::min(mask.rows - 1, static_cast<int>(std::ceil((hi.y() - corner.y()) / res)) + 1);
-      for (int r = r0; r <= r1; ++r)
-        for (int c = c0; c <= c1; ++c) {
-          if (!mask.at(r, c)) continue;
-          const int gr = mask.row0 + r, gc = mask.col0 + c;
-          if (poly_h.contains(map.geometry.cellCenter(gr, gc), 1e-12)) {
-            obs += map.observations(gr, gc);
-            ++n_obs;
-          }
-        }
-    }
+    if (map.observations.size() != 0)
+      forEachCellInside(mask, poly, [&](int gr, int gc) {
+        obs += map.observations(gr, gc);
+        ++n_obs;
+      });
     auto offer = [&](double yaw_min, double yaw_max) {
       const FootHalfspaces fh = shrinkForFoot(poly, patch, yaw_min, yaw_max);
       if (footCentreSet(fh, 0.5 * (yaw_min + yaw_max)).empty()) return false;  // smaller than a foot

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -49,6 +50,16 @@ TEST(Polygon, HalfspaceRoundTrip) {
   const auto back = ConvexPolygon2::fromHalfspaces(h);
   EXPECT_NEAR(back.area(), hex.area(), 1e-9);
   ASSERT_EQ(back.vertices().size(), 6u);
+}
+
+TEST(Polygon, ANonFinitePointIsInNoPolygon) {
+  const Halfspaces2 h = ConvexPolygon2::rectangle(1.0, 1.0).halfspaces();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(h.contains({nan, 0.0}, 1e9));
+  EXPECT_FALSE(h.contains({0.0, nan}, 1e9));
+  EXPECT_TRUE(std::isnan(h.maxViolation({nan, nan})));
+  EXPECT_TRUE(h.contains({0.0, 0.0}));
+  EXPECT_NEAR(h.maxViolation({2.0, 0.0}), 1.5, 1e-12);  // half-size 0.5: 1.5 m past the x edge
 }
 
 TEST(Polygon, HalfspacesWithRedundantRowsEmptyAndUnbounded) {

@@ -2,6 +2,7 @@
 #include <functional>
 #include <random>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "footfall/core/angles.hpp"
@@ -176,4 +177,77 @@ TEST(InnerRegions, StripBesideANotchOfALargeFloorIsCovered) {
   const auto fraction_only = innerConvexRegions(mask, opt);
   EXPECT_FALSE(coveredNearTheEdge(fraction_only));
   EXPECT_LT(fraction_only.size(), regions.size());
+}
+
+TEST(CellMaskOps, CellsInsideAConvexPolygonAreExactlyThoseATestOfEveryCellFinds) {
+  // Rotated rectangles, thin slivers and triangles over a mask with holes: the row runs found
+  // by bisection must be the cells a containment test of every cell accepts, in row-major order.
+  GridGeometry g;
+  g.origin = {-0.3, -0.2};
+  g.resolution_m = 0.01;
+  g.rows = 50;
+  g.cols = 70;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const CellMask mask = maskOf(g, [&](double x, double y) { return std::sin(17 * x) * std::cos(23 * y) > -0.8; });
+  int polygons = 0, visited_total = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<Eigen::Vector2d> pts;
+    const int n = trial % 3 == 0 ? 3 : 6;
+    const Eigen::Vector2d c(-0.3 + 0.7 * u(rng), -0.2 + 0.5 * u(rng));
+    const double yaw = 2 * kPi * u(rng), a = 0.01 + 0.3 * u(rng), b = trial % 5 == 0 ? 0.004 : 0.01 + 0.2 * u(rng);
+    for (int k = 0; k < n; ++k) {
+      const double t = 2 * kPi * k / n + 0.3 * u(rng);
+      pts.push_back(c + Eigen::Rotation2Dd(yaw) * Eigen::Vector2d(a * std::cos(t), b * std::sin(t)));
+    }
+    const ConvexPolygon2 poly = ConvexPolygon2::fromVertices(pts);
+    if (poly.empty()) continue;
+    ++polygons;
+    std::vector<std::pair<int, int>> expected, visited;
+    const Halfspaces2 h = poly.halfspaces();
+    for (int r = 0; r < mask.rows; ++r)
+      for (int col = 0; col < mask.cols; ++col)
+        if (mask.at(r, col) && h.contains(g.cellCenter(mask.row0 + r, mask.col0 + col), 1e-12))
+          expected.emplace_back(mask.row0 + r, mask.col0 + col);
+    forEachCellInside(mask, poly, [&](int r, int col) { visited.emplace_back(r, col); });
+    EXPECT_EQ(visited, expected) << "polygon " << trial;
+    visited_total += static_cast<int>(visited.size());
+  }
+  EXPECT_GT(polygons, 150);
+  EXPECT_GT(visited_total, 10000);  // the polygons do cover cells
+}
+
+TEST(CellMaskOps, OpeningKeepsExactlyTheUnionOfTheSquaresThatFit) {
+  // By definition: a cell stays when some (2k+1)^2 square holding it lies wholly inside.
+  GridGeometry g;
+  g.resolution_m = 0.01;
+  g.rows = 40;
+  g.cols = 55;
+  std::mt19937 rng(3);
+  std::bernoulli_distribution on(0.85);
+  std::vector<Eigen::Vector2i> cells;
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c)
+      if (on(rng) || (r > 10 && r < 20)) cells.push_back({r, c});
+  const CellMask mask = CellMask::fromCells(g, cells);
+  for (int k : {1, 2, 3}) {
+    const CellMask o = opened(mask, k);
+    auto squareInside = [&](int r, int c) {
+      for (int dr = -k; dr <= k; ++dr)
+        for (int dc = -k; dc <= k; ++dc)
+          if (!mask.at(r + dr, c + dc)) return false;
+      return true;
+    };
+    int kept = 0;
+    for (int r = 0; r < mask.rows; ++r)
+      for (int c = 0; c < mask.cols; ++c) {
+        bool expected = false;
+        for (int dr = -k; dr <= k && !expected; ++dr)
+          for (int dc = -k; dc <= k && !expected; ++dc) expected = squareInside(r + dr, c + dc);
+        EXPECT_EQ(o.at(r, c), expected) << "k " << k << " cell " << r << "," << c;
+        kept += expected;
+      }
+    EXPECT_GT(kept, 0) << "k " << k;
+    EXPECT_LT(kept, mask.count()) << "k " << k;
+  }
 }
