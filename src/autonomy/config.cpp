@@ -20,6 +20,8 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("max_steps_without_progress", max_steps_without_progress, "executed steps without min_progress_m of progress before giving up (0: never)");
   v.field("min_progress_m", min_progress_m, "progress along the heading (or towards a user goal) that counts");
   v.field("stance_footholds", stance_footholds, "when a plan fails, plan again with a foothold region at each stance foot");
+  v.field("stance_contact_margin_m", stance_contact_margin_m,
+          "a step within this of the standing foot's own contact patch takes that contact's plane (0 = off)");
   v.field("vantage_after_steps", vantage_after_steps, "steps without progress (or failed plans while standing) before backing away to look again (0: never)");
   v.field("vantage_backoff_m", vantage_backoff_m, "how far to back away from a dead end");
   v.field("max_vantage_backoffs", max_vantage_backoffs, "back-offs per dead end");
@@ -41,6 +43,8 @@ void AutonomyConfig::validate() const {
   if (!(goal_beyond_farthest_region_m >= 0)) fail(ErrorCategory::Config, "autonomy.goal_beyond_farthest_region_m must be >= 0");
   if (!std::isfinite(heading_rad)) fail(ErrorCategory::Config, "autonomy.heading_rad must be finite");
   if (!(region_ahead_margin_m >= 0)) fail(ErrorCategory::Config, "autonomy.region_ahead_margin_m must be >= 0");
+  if (!(stance_contact_margin_m >= 0 && stance_contact_margin_m <= 0.2))
+    fail(ErrorCategory::Config, "autonomy.stance_contact_margin_m must be in [0, 0.2] m, got {}", stance_contact_margin_m);
   if (!(goal_tolerance_m > 0)) fail(ErrorCategory::Config, "autonomy.goal_tolerance_m must be positive");
   if (!(max_sim_time_s > 0)) fail(ErrorCategory::Config, "autonomy.max_sim_time_s must be positive");
   if (max_steps < 1) fail(ErrorCategory::Config, "autonomy.max_steps must be >= 1");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "footfall/autonomy/navigation.hpp"
 #include "footfall/closedloop/lidar_perception.hpp"
 #include "footfall/closedloop/perception.hpp"
 #include "footfall/closedloop/sim_robot.hpp"
@@ -88,11 +89,16 @@ autonomy::LoopStages makeLoopStages(const Config& config) {
     if (!v.valid && !v.reasons.empty()) out.reason = v.reasons.front();
     return out;
   };
-  if (config.terrain.foothold.enabled) {
+  if (config.terrain.foothold.enabled || config.autonomy.stance_contact_margin_m > 0) {
     stages.refine = [config](const autonomy::PlanRequest& request, const FootstepPlan& plan) {
-      if (!request.map) return plan;
       FootstepPlan out = plan;
-      for (auto& s : out.steps) s = terrain::refineFoothold(*request.map, s, config.robot.foot, config.terrain.foothold);
+      if (config.terrain.foothold.enabled && request.map)
+        for (auto& s : out.steps) s = terrain::refineFoothold(*request.map, s, config.robot.foot, config.terrain.foothold);
+      // The first step moves a foot that has landed (the other one may still be in swing): put
+      // back on its own spot, it takes the plane it stands on.
+      if (!out.steps.empty())
+        out.steps.front() = autonomy::onStanceContact(out.steps.front(), request.stance.foot(out.steps.front().side), config.robot.foot,
+                                                      config.autonomy.stance_contact_margin_m);
       return out;
     };
   }

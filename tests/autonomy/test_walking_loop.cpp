@@ -12,6 +12,7 @@
 #include "common/config_errors.hpp"
 #include "footfall/autonomy/navigation.hpp"
 #include "footfall/autonomy/walking_loop.hpp"
+#include "footfall/core/angles.hpp"
 #include "footfall/core/error.hpp"
 
 using namespace footfall;
@@ -192,6 +193,50 @@ TEST(Navigation, StanceFootholdsHoldExactlyTheFeet) {
   EXPECT_THROW(addStanceFootholds(untouched, s, 0.002, -0.1), Error);
   EXPECT_THROW(addStanceFootholds(untouched, s, std::nan(""), 0.02), Error);
   EXPECT_TRUE(untouched.regions.empty());
+}
+
+TEST(Navigation, AFootPutBackOnItsOwnSpotTakesThePlaneItStandsOn) {
+  // The left foot stands on a top pitched 3 deg; the plan puts it back 1 cm further and 0.05 rad
+  // turned with the map's (flat) region plane.
+  FootConfig fc;
+  Footstep standing = foot(Side::Left, 1.0, 0.13);
+  standing.position.z() = 0.15;
+  standing.yaw_rad = 0.1;
+  standing.normal = Eigen::Vector3d(-std::sin(degToRad(3.0)), 0.0, std::cos(degToRad(3.0)));
+  Footstep step = foot(Side::Left, 1.01, 0.13);
+  step.position.z() = 0.148;
+  step.yaw_rad = 0.15;
+  const Footstep put_back = onStanceContact(step, standing, fc, 0.03);
+  EXPECT_NEAR(put_back.normal.dot(standing.normal), 1.0, 1e-12);
+  const double expected_z = 0.15 + std::tan(degToRad(3.0)) * 0.01;  // on the pitched plane, 1 cm further
+  EXPECT_NEAR(put_back.position.z(), expected_z, 1e-9);
+  EXPECT_DOUBLE_EQ(put_back.position.x(), step.position.x());
+  EXPECT_DOUBLE_EQ(put_back.position.y(), step.position.y());
+  EXPECT_DOUBLE_EQ(put_back.yaw_rad, step.yaw_rad);
+  // A step whose patch leaves the standing one by more than the margin keeps the map's plane:
+  // 4 cm further along, or turned so far that a corner swings out.
+  Footstep further = step;
+  further.position.x() = 1.04;
+  EXPECT_DOUBLE_EQ(onStanceContact(further, standing, fc, 0.03).normal.z(), step.normal.z());
+  EXPECT_DOUBLE_EQ(onStanceContact(further, standing, fc, 0.03).position.z(), 0.148);
+  Footstep turned = step;
+  turned.yaw_rad = 0.1 + 0.6;
+  EXPECT_DOUBLE_EQ(onStanceContact(turned, standing, fc, 0.03).position.z(), 0.148);
+  // The other foot, a margin of 0 and a standing pose that is not usable change nothing.
+  Footstep other = step;
+  other.side = Side::Right;
+  EXPECT_DOUBLE_EQ(onStanceContact(other, standing, fc, 0.03).position.z(), 0.148);
+  EXPECT_DOUBLE_EQ(onStanceContact(step, standing, fc, 0.0).position.z(), 0.148);
+  Footstep lost = standing;
+  lost.normal = Eigen::Vector3d(1.0, 0.0, 0.0);
+  EXPECT_DOUBLE_EQ(onStanceContact(step, lost, fc, 0.03).position.z(), 0.148);
+  lost = standing;
+  lost.position.x() = std::nan("");
+  EXPECT_DOUBLE_EQ(onStanceContact(step, lost, fc, 0.03).position.z(), 0.148);
+  // The key is checked.
+  AutonomyConfig c;
+  c.stance_contact_margin_m = -0.01;
+  test::expectConfigErrorNaming(c, "stance_contact_margin_m");
 }
 
 TEST(Navigation, GoalIsBeyondFarthestRegionAlongHeading) {

@@ -34,6 +34,13 @@ struct AutonomyConfig {
   /// then no longer leaves it without a first step, and the robot marks time (and backs away,
   /// below) instead of halting. Not used otherwise: a foothold repeats a placement, good or bad.
   bool stance_footholds = true;
+  /// A planned step that puts the standing foot back onto its own spot (its contact patch
+  /// within this of the current one: marking time, a small shuffle) takes the plane that foot
+  /// stands on, from the state estimate, instead of the map's region plane (onStanceContact).
+  /// 0 = off, the default: at 0.03 random 19's marking time had 5 unsafe steps instead of 7, but
+  /// the uniform-blocks stereo walk then ended at its last row's dead end
+  /// (docs/results/walking.md, 2026-12-21).
+  double stance_contact_margin_m = 0.0;
   /// A dead end is often ground the robot cannot see from where it stands: below the camera's
   /// field of view or behind its own legs, right ahead of the toes. After this many executed steps
   /// without progress the robot backs away by vantage_backoff_m (a plan towards a goal behind the

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "footfall/autonomy/interfaces.hpp"
+#include "footfall/core/robot.hpp"
 
 namespace footfall::autonomy {
 
@@ -40,6 +41,17 @@ RegionSet regionsWithinReach(const RegionSet& regions, const Stance& stance, dou
 /// or a normal not pointing up are skipped; a non-positive half size or a negative half yaw is
 /// an Error(Input).
 void addStanceFootholds(RegionSet& regions, const Stance& stance, double half_size_m = 0.002, double half_yaw_rad = 0.02);
+
+/// A step that puts a foot back onto the spot it stands on takes the plane of that contact: when
+/// every corner of the step's contact patch lies within `margin_m` of the patch of `standing`
+/// (the same foot's landed pose in the state estimate), the step's normal becomes the landed
+/// foot's normal and its height that plane's height under the step's centre. The stance foot's
+/// pose is measured by the robot's own kinematics; the map under the legs is what the camera saw
+/// before they covered it, and a robot marking time at a dead end would otherwise re-land a foot
+/// over and over at a plane the map has a few degrees wrong. Other steps are returned unchanged;
+/// so is every step for margin_m <= 0, a different side, or a landed pose that is not finite or
+/// whose normal does not point up.
+Footstep onStanceContact(const Footstep& step, const Footstep& standing, const FootConfig& foot, double margin_m);
 
 /// The axis-aligned bounding box of the window from `behind_m` behind to `ahead_m` ahead of the
 /// stance midpoint along the heading, `half_width_m` to either side: the part of the map one
