@@ -206,17 +206,14 @@ Footstep onStanceContact(const Footstep& step, const Footstep& standing, const F
   if (!standing.position.allFinite() || !std::isfinite(standing.yaw_rad) || !standing.normal.allFinite() || !(standing.normal.z() > 1e-3))
     return step;
   if (!step.position.allFinite() || !std::isfinite(step.yaw_rad)) return step;
-  // Corners of the step's contact patch in the standing foot's frame (xy).
-  const double half_l = 0.5 * foot.contact_length_m, half_w = 0.5 * foot.contact_width_m;
-  const double cs = std::cos(step.yaw_rad), ss = std::sin(step.yaw_rad);
-  const double cf = std::cos(standing.yaw_rad), sf = std::sin(standing.yaw_rad);
-  for (const double u : {-half_l, half_l})
-    for (const double v : {-half_w, half_w}) {
-      const double dx = step.position.x() + u * cs - v * ss - standing.position.x();
-      const double dy = step.position.y() + u * ss + v * cs - standing.position.y();
-      const double along = dx * cf + dy * sf, across = -dx * sf + dy * cf;
-      if (std::abs(along) > half_l + margin_m || std::abs(across) > half_w + margin_m) return step;
-    }
+  // The step's contact patch inside the standing one grown by the margin.
+  const ConvexPolygon2 placed =
+      ConvexPolygon2::rectangle(foot.contact_length_m, foot.contact_width_m, step.position.head<2>(), step.yaw_rad);
+  const Halfspaces2 spot = ConvexPolygon2::rectangle(foot.contact_length_m + 2 * margin_m, foot.contact_width_m + 2 * margin_m,
+                                                     standing.position.head<2>(), standing.yaw_rad)
+                               .halfspaces();
+  for (const auto& corner : placed.vertices())
+    if (!spot.contains(corner, 1e-12)) return step;
   const Plane contact = Plane::fromPointNormal(standing.position, standing.normal.normalized());
   const auto z = contact.heightAt(step.position.x(), step.position.y());
   if (!z) return step;

@@ -190,6 +190,63 @@ ConvexPolygon2 inflate(const CellMask& mask, const std::vector<std::array<Eigen:
 
 }  // namespace
 
+void forEachCellInside(const CellMask& mask, const ConvexPolygon2& poly, const std::function<void(int, int)>& f) {
+  if (poly.empty()) return;
+  const GridGeometry& geometry = mask.grid;
+  const Halfspaces2 poly_h = poly.halfspaces();
+  const std::vector<Eigen::Vector2d>& vs = poly.vertices();
+  Eigen::Vector2d lo = vs.front(), hi = lo;
+  for (const auto& v : vs) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double res = geometry.resolution_m;
+  const Eigen::Vector2d corner = mask.cellCorner(0, 0);
+  const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - corner.x()) / res)) - 1);
+  const int c1 = std::min(mask.cols - 1, static_cast<int>(std::ceil((hi.x() - corner.x()) / res)) + 1);
+  const int r0 = std::max(0, static_cast<int>(std::floor((lo.y() - corner.y()) / res)) - 1);
+  const int r1 = std::min(mask.rows - 1, static_cast<int>(std::ceil((hi.y() - corner.y()) / res)) + 1);
+  auto inside = [&](int r, int c) { return poly_h.contains(geometry.cellCenter(mask.row0 + r, mask.col0 + c), 1e-12); };
+  auto visit = [&](int r, int a, int b) {
+    for (int c = a; c <= b; ++c)
+      if (mask.at(r, c)) f(mask.row0 + r, mask.col0 + c);
+  };
+  for (int r = r0; r <= r1; ++r) {
+    // The chord of the row's centre line through the polygon, for a starting cell.
+    const double y = geometry.cellCenter(mask.row0 + r, mask.col0).y();
+    double xa = std::numeric_limits<double>::infinity(), xb = -xa;
+    for (std::size_t i = 0; i < vs.size(); ++i) {
+      const Eigen::Vector2d& p = vs[i];
+      const Eigen::Vector2d& q = vs[(i + 1) % vs.size()];
+      if ((p.y() - y) * (q.y() - y) > 0) continue;
+      const double x = p.y() == q.y() ? p.x() : p.x() + (y - p.y()) / (q.y() - p.y()) * (q.x() - p.x());
+      xa = std::min({xa, x, p.y() == q.y() ? q.x() : x});
+      xb = std::max({xb, x, p.y() == q.y() ? q.x() : x});
+    }
+    int mid = -1;
+    if (xa <= xb) mid = std::clamp(static_cast<int>(std::floor((0.5 * (xa + xb) - corner.x()) / res)), c0, c1);
+    if (mid < 0 || !inside(r, mid)) {
+      // No chord, or one too thin for its middle cell (a vertex grazing the row): test each cell.
+      for (int c = c0; c <= c1; ++c)
+        if (inside(r, c) && mask.at(r, c)) f(mask.row0 + r, mask.col0 + c);
+      continue;
+    }
+    int a_lo = c0, a_hi = mid;  // first contained cell in (a_lo - 1, a_hi]
+    if (inside(r, c0)) a_hi = c0;
+    while (a_hi - a_lo > 1) {
+      const int m = (a_lo + a_hi) / 2;
+      (inside(r, m) ? a_hi : a_lo) = m;
+    }
+    int b_lo = mid, b_hi = c1;  // last contained cell in [b_lo, b_hi + 1)
+    if (inside(r, c1)) b_lo = c1;
+    while (b_hi - b_lo > 1) {
+      const int m = (b_lo + b_hi) / 2;
+      (inside(r, m) ? b_lo : b_hi) = m;
+    }
+    visit(r, a_hi, b_lo);
+  }
+}
+
 CellMask CellMask::fromCells(const GridGeometry& grid, const std::vector<Eigen::Vector2i>& cells) {
   CellMask m;
   m.grid = grid;
