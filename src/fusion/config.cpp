@@ -16,6 +16,8 @@ void FusionTrackingConfig::visitFields(ConfigVisitor& v) {
   v.field("max_correspondence_m", max_correspondence_m, "ICP association distance gate");
   v.field("max_normal_angle_deg", max_normal_angle_deg, "ICP association normal-angle gate");
   v.field("icp_sigma_m", icp_sigma_m, "point-to-plane residual scale (Huber at 2 sigma)");
+  v.field("icp_depth_sigma_weighting", icp_depth_sigma_weighting,
+          "scale each ICP residual by the frame's per-pixel depth sigma too (far, noisy points count less)");
   v.field("photometric_weight", photometric_weight, "relative weight of the photometric term (0 disables it)");
   v.field("photometric_sigma", photometric_sigma, "intensity residual scale (intensity in [0, 1])");
   v.field("prior_translation_sigma_m", prior_translation_sigma_m, "per-frame std of the state-estimator translation");

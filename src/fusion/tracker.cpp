@@ -165,12 +165,18 @@ void CameraTracker::prepare(const FusionFrame& frame) {
       L.camera = cam;
       downsampleDepth(frame.depth_m.data, frame.camera.width, frame.depth_m.rowStride(), factor_, cam.width, cam.height, L.depth_m);
       if (has_intensity) downsampleImage(frame.intensity.data, frame.intensity.rowStride(), factor_, cam.width, cam.height, L.intensity);
+      if (config_.icp_depth_sigma_weighting) {
+        if (!frame.sigma_m.empty()) downsampleImage(frame.sigma_m.data, frame.sigma_m.rowStride(), factor_, cam.width, cam.height, L.sigma_m);
+        else L.sigma_m.assign(std::size_t(cam.width) * cam.height, static_cast<float>(frame.default_sigma_m));
+      }
     } else {
       const TrackingLevel& P = levels_[l - 1];
       L.camera = halved(P.camera, 2);
       downsampleDepth(P.depth_m.data(), P.camera.width, P.camera.width, 2, L.camera.width, L.camera.height, L.depth_m);
       if (has_intensity) downsampleImage(P.intensity.data(), P.camera.width, 2, L.camera.width, L.camera.height, L.intensity);
+      if (config_.icp_depth_sigma_weighting) downsampleImage(P.sigma_m.data(), P.camera.width, 2, L.camera.width, L.camera.height, L.sigma_m);
     }
+    if (!config_.icp_depth_sigma_weighting) L.sigma_m.clear();
     if (!has_intensity) L.intensity.clear();
     const int w = L.camera.width, h = L.camera.height;
     L.vertex.resize(std::size_t(w) * h);
@@ -260,6 +266,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
   const float cos_max = static_cast<float>(std::cos(config_.max_normal_angle_deg * M_PI / 180));
   const double sigma = config_.icp_sigma_m, huber = 2 * sigma;
   const double inv_s2 = 1.0 / (sigma * sigma);
+  const bool depth_sigma = !L.sigma_m.empty();
   const double ps = config_.photometric_sigma, p_huber = 2 * ps;
   const double p_weight = config_.photometric_weight / (ps * ps);
   const int rows_total = photometric ? 2 * h : h;
@@ -305,7 +312,17 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
             Eigen::Matrix<double, 6, 1> J;
             J.head<3>() = nmd;
             J.tail<3>() = pwd.cross(nmd);
-            const double wgt = (std::abs(r) <= huber ? 1.0 : huber / std::abs(r)) * inv_s2;
+            double wgt;
+            if (depth_sigma) {
+              // A depth error dz moves the point along its ray by dz p / z: along the normal by
+              // dz |n . p| / z.
+              const float sz = L.sigma_m[i];
+              const double sr = (sz == sz ? sz : 0.0f) * std::abs(L.normal[i].dot(pc)) / pc.z();
+              const double s2 = sigma * sigma + sr * sr, hub = 2 * std::sqrt(s2);
+              wgt = (std::abs(r) <= hub ? 1.0 : hub / std::abs(r)) / s2;
+            } else {
+              wgt = (std::abs(r) <= huber ? 1.0 : huber / std::abs(r)) * inv_s2;
+            }
             addOuterUpper(A.H, J, wgt);
             A.b += J * (wgt * r);
             A.r2 += r * r;

@@ -60,6 +60,18 @@ TEST(Config, FileThenOverrideLayering) {
   EXPECT_DOUBLE_EQ(c.robot.step.forward_max_m, 0.35);  // untouched default
 }
 
+TEST(Config, DataSetConfigFilesLoadAndChangeWhatTheySay) {
+  // configs/datasets/*.yaml are documented commands' --config files: they must stay loadable
+  // as the keys evolve.
+  ConfigSources s;
+  s.files = {configDirectory() / "datasets" / "7scenes.yaml"};
+  const Config c = loadConfig(s);
+  EXPECT_EQ(c.fusion.tracking.mode, "visual");
+  EXPECT_TRUE(c.fusion.tracking.icp_depth_sigma_weighting);
+  EXPECT_DOUBLE_EQ(c.fusion.voxel_size_m, 0.02);
+  EXPECT_NO_THROW(c.validate());
+}
+
 TEST(Config, PrintedYamlReadsBackIdentically) {
   Config c;
   c.fusion.voxel_size_m = 0.0075;

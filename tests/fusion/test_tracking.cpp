@@ -1,6 +1,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -126,6 +127,44 @@ TEST(Tracking, PhotometricTermConstrainsAFlatTexturedFloor) {
   const SequenceRun with = runSequence(with_photo, 30, false, 0.0, true, floor);
   EXPECT_GE(with.tracked, 27);
   EXPECT_LT(with.ate_rmse, 0.015);
+}
+
+/// Visual tracking over the walled blocks with depth noise growing with z^2 (a structured-light
+/// sensor's), the per-pixel sigma handed to the pipeline; ATE RMSE over the sequence.
+double ateWithKinectLikeNoise(FusionConfig cfg) {
+  FusionPipeline pipe(cfg);
+  const PinholeCamera cam = camera();
+  const SyntheticScene scene = blocksWithWalls();
+  std::mt19937 rng(7);
+  std::normal_distribution<float> unit(0.0f, 1.0f);
+  double se = 0;
+  const int n = 30;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Isometry3d T = truePose(i);
+    std::vector<float> depth = renderDepth(scene, cam, T), sigma(depth.size(), NAN);
+    for (std::size_t k = 0; k < depth.size(); ++k) {
+      if (!(depth[k] > 0)) continue;
+      const float dz = depth[k] - 0.5f;
+      sigma[k] = 0.001f + 0.006f * dz * dz;
+      depth[k] += sigma[k] * unit(rng);
+    }
+    FusionFrame f = test::makeFrame(cam, depth);
+    f.sigma_m = {sigma.data(), cam.width, cam.height, 0};
+    f.timestamp_s = i / 15.0;
+    if (i == 0) pipe.setInitialPose(T);
+    se += std::pow(translationDistance(pipe.process(f).tracking.T_world_camera, T), 2);
+  }
+  return std::sqrt(se / n);
+}
+
+TEST(Tracking, DepthSigmaWeightingDiscountsNoisyFarPoints) {
+  FusionConfig uniform = trackingConfig("visual");
+  FusionConfig weighted = uniform;
+  weighted.tracking.icp_depth_sigma_weighting = true;
+  weighted.tracking.icp_sigma_m = 0.001;
+  const double ate_uniform = ateWithKinectLikeNoise(uniform), ate_weighted = ateWithKinectLikeNoise(weighted);
+  std::printf("ATE RMSE uniform %.2f mm, sigma-weighted %.2f mm\n", 1e3 * ate_uniform, 1e3 * ate_weighted);
+  EXPECT_LT(ate_weighted, 0.8 * ate_uniform);
 }
 
 TEST(Tracking, TwoThreadsGiveTheSamePosesOnEveryRun) {

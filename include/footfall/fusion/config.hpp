@@ -24,6 +24,10 @@ struct FusionTrackingConfig {
   double max_correspondence_m = 0.06;
   double max_normal_angle_deg = 35.0;
   double icp_sigma_m = 0.01;              ///< point-to-plane residual scale (Huber threshold = 2 sigma)
+  /// Each ICP residual's scale also takes the frame's per-pixel depth sigma along the model
+  /// normal: s^2 = icp_sigma_m^2 + (sigma_z n_z)^2, so far, noisy points count less (a Kinect's
+  /// sigma grows with z^2). Off: every point has icp_sigma_m.
+  bool icp_depth_sigma_weighting = false;
   double photometric_weight = 0.1;        ///< relative weight of the photometric term (0 = depth only)
   double photometric_sigma = 0.05;        ///< intensity residual scale (intensity in [0, 1])
   double prior_translation_sigma_m = 0.02;  ///< per-frame std of the state-estimator motion

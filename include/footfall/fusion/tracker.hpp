@@ -51,6 +51,7 @@ std::string trackingGateName(const std::string& failure);
 struct TrackingLevel {
   PinholeCamera camera;
   std::vector<float> depth_m;
+  std::vector<float> sigma_m;  ///< per-pixel depth std (block mean); empty = the frame's default
   std::vector<Eigen::Vector3f> vertex, normal;  ///< current frame, camera frame (NaN invalid)
   std::vector<float> intensity, grad_u, grad_v;  ///< empty without intensity
   // Model (reference) at this level, world frame.
