@@ -415,11 +415,19 @@ TEST(WalkingLoop, OnTheSimulatedClockPerceptionWaitsWhileAReplanningRuns) {
     LoopStages s = stages();
     int moved = 0, liftoff_replans = 0;  // the plan stage runs on one thread at a time
     s.plan = [&](const PlanRequest& req) {
-      const double before = perception.currentTime();
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      if (req.previous) {  // a liftoff's replanning (the first plan is made standing)
+      // A liftoff's replanning (the first plan is made standing) starts with perception at the
+      // liftoff time; perception is past it by the end only if it ran meanwhile. 20 ms of
+      // "planning"; with the overlap on, up to 500 ms until it is first seen past it (a loaded
+      // machine may not schedule the perception thread sooner).
+      const double liftoff_s = robot.liftoffs.empty() ? -1.0 : robot.liftoffs.back();
+      auto advanced = [&] { return perception.currentTime() > liftoff_s + 1e-9; };
+      const auto start = std::chrono::steady_clock::now();
+      const auto wait = std::chrono::milliseconds(overlap && moved == 0 ? 500 : 20);
+      do std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      while (std::chrono::steady_clock::now() - start < wait && !(overlap && moved == 0 && advanced()));
+      if (req.previous) {
         ++liftoff_replans;
-        if (perception.currentTime() != before) ++moved;
+        if (advanced()) ++moved;
       }
       return greedyPlan(req);
     };
