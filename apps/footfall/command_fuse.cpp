@@ -32,10 +32,12 @@
 #include "footfall/eval/map_error.hpp"
 #include "footfall/io/heightmap_io.hpp"
 #include "footfall/io/seven_scenes.hpp"
+#include "footfall/io/stereo_dataset.hpp"
 #include "footfall/io/stereo_sequence.hpp"
 #include "footfall/sim/course.hpp"
 #include "footfall/sim/lidar.hpp"
 #include "footfall/sim/world.hpp"
+#include "footfall/stereo/calibration.hpp"
 #include "footfall/stereo/depth.hpp"
 #include "footfall/stereo/matcher.hpp"
 
@@ -60,6 +62,8 @@ struct FuseOptions {
   int eval_every = 5;
   int raw_frame = -1;
   double leg_clear_s = 1.0;
+  // EuRoC:
+  fs::path ground_truth;  ///< TUM-format body poses; empty = mav0/state_groundtruth_estimate0/data.csv when it has rows
 };
 
 /// Binary little-endian PLY, written to a temporary file and renamed.
@@ -586,12 +590,164 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
   return 0;
 }
 
+/// EuRoC MAV (raw VI-Sensor stereo, mav0 layout): each pair rectified and matched by the stereo
+/// pipeline, its depth edges masked as for the simulator's pairs, fused with visual tracking (no
+/// state estimate). The map is gravity-aligned when the first fused frame has a ground-truth pose
+/// (the Vicon/Leica world is z-up); ATE over the frames with one (within 5 ms).
+int runFuseEuroc(const FuseOptions& opt, const Config& cfg, const fs::path& mav0) {
+  const std::vector<io::EurocStereoFrame> frames = io::readEurocStereoFrames(mav0);
+  if (frames.empty()) fail(ErrorCategory::Input, "EuRoC folder '{}' has no stereo pairs (cam0 and cam1 with equal timestamps)", mav0.string());
+  const stereo::StereoCalibration calib = stereo::readCalibration(mav0.string(), stereo::CalibrationFormat::Euroc);
+  const Eigen::Isometry3d T_body_cam0 = stereo::readEurocBodyFromSensor(mav0 / "cam0" / "sensor.yaml");
+  stereo::StereoPipeline stereo_pipe(cfg.stereo, calib);
+  const PinholeCamera K = stereo_pipe.rig().left;
+  Eigen::Isometry3d T_cam0_rect = Eigen::Isometry3d::Identity();  // x_rect = R_rect_left x_cam0
+  T_cam0_rect.linear() = stereo_pipe.rectifier().R_rect_left().transpose();
+
+  std::vector<std::pair<double, Eigen::Isometry3d>> gt_body;
+  std::string gt_source;
+  if (!opt.ground_truth.empty()) {
+    gt_body = io::readTumTrajectory(opt.ground_truth);
+    gt_source = opt.ground_truth.string();
+  } else if (const fs::path csv = mav0 / "state_groundtruth_estimate0" / "data.csv"; fs::is_regular_file(csv)) {
+    gt_body = io::readEurocGroundTruthCsv(csv);
+    gt_source = csv.string();
+  }
+  std::sort(gt_body.begin(), gt_body.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto gtAt = [&](double t_s) -> std::optional<Eigen::Isometry3d> {
+    auto it = std::lower_bound(gt_body.begin(), gt_body.end(), t_s, [](const auto& p, double t) { return p.first < t; });
+    const std::pair<double, Eigen::Isometry3d>* best = nullptr;
+    if (it != gt_body.end()) best = &*it;
+    if (it != gt_body.begin() && (!best || t_s - std::prev(it)->first < best->first - t_s)) best = &*std::prev(it);
+    if (!best || std::abs(best->first - t_s) > 0.005) return std::nullopt;
+    return best->second * T_body_cam0 * T_cam0_rect;
+  };
+  // The first fused frame: the first with a ground-truth pose when the map is to start there.
+  std::size_t first = 0;
+  if (opt.initial_pose == "ground-truth" && !gt_body.empty()) {
+    while (first < frames.size() && !gtAt(static_cast<double>(frames[first].timestamp_ns) * 1e-9)) ++first;
+    if (first == frames.size()) fail(ErrorCategory::Input, "ground truth '{}' has no pose within 5 ms of any EuRoC frame", gt_source);
+    if (first > 0) log().info("fuse: the ground truth starts at frame {}; the {} frames before it are not fused", first, first);
+  } else if (opt.initial_pose == "ground-truth") {
+    log().warn("fuse: EuRoC folder '{}' has no ground truth (pass --ground-truth FILE): the map is in the first camera's frame, not gravity-aligned",
+               mav0.string());
+  }
+  std::error_code ec;
+  fs::create_directories(opt.out, ec);
+  if (ec) fail(ErrorCategory::Io, "cannot create output folder '{}': {}", opt.out.string(), ec.message());
+
+  fusion::FusionPipeline pipe(cfg.fusion);
+  std::size_t last = frames.size();
+  if (opt.max_frames > 0) last = std::min(last, first + std::size_t(opt.max_frames) * opt.stride);
+  std::vector<Eigen::Isometry3d> poses, est_with_gt, gt_matched;
+  std::vector<double> stamps;
+  int tracked = 0, fallback = 0, skipped = 0, missing = 0;
+  std::int64_t valid_px = 0, total_px = 0;
+  const double f_times_b = K.fx * stereo_pipe.rig().baseline_m;
+  ProgressBar progress("fuse", (last - first + opt.stride - 1) / opt.stride);
+  for (std::size_t i = first; i < last; i += opt.stride) {
+    progress.advance();
+    const io::EurocStereoFrame& fr = frames[i];
+    const double t_s = static_cast<double>(fr.timestamp_ns) * 1e-9;
+    const cv::Mat left = cv::imread(fr.left.string(), cv::IMREAD_GRAYSCALE), right = cv::imread(fr.right.string(), cv::IMREAD_GRAYSCALE);
+    if (left.empty() || right.empty()) {
+      log().warn("fuse: frame {} skipped: cannot read '{}'", i, (left.empty() ? fr.left : fr.right).string());
+      ++missing;
+      continue;
+    }
+    stereo::StereoPipeline::Result res;
+    {
+      ScopedTimer timer(pipe.profiler(), "stereo");
+      res = stereo_pipe.process(left, right, t_s);
+    }
+    stereo::DepthFrame& depth = res.depth;
+    if (cfg.fusion.stereo_edge_mask_px > 0 || cfg.fusion.stereo_edge_mask_background_px > 0) {
+      CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
+      fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
+                             cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, f_times_b, cfg.fusion.stereo_edge_mask_background_px,
+                             cfg.fusion.stereo_edge_span_px, cfg.fusion.stereo_edge_span_jump_px);
+    }
+    valid_px += cv::countNonZero(depth.depth_m == depth.depth_m);
+    total_px += std::int64_t(depth.width()) * depth.height();
+    cv::Mat intensity;
+    if (cfg.fusion.tracking.photometric_weight > 0) res.left_rect.convertTo(intensity, CV_32F, 1.0 / 255.0);
+    fusion::FusionFrame frame;
+    frame.camera = K;
+    frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
+    frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
+    if (!intensity.empty())
+      frame.intensity = {intensity.ptr<float>(), intensity.cols, intensity.rows, static_cast<std::ptrdiff_t>(intensity.step1())};
+    frame.timestamp_s = t_s;
+    const std::optional<Eigen::Isometry3d> gt = gtAt(t_s);
+    if (opt.use_gt_prior && gt) frame.T_world_camera_prior = *gt;
+    if (poses.empty()) pipe.setInitialPose(opt.initial_pose == "ground-truth" && gt ? *gt : Eigen::Isometry3d::Identity());
+    const fusion::FrameResult r = pipe.process(frame);
+    tracked += r.tracking.status == fusion::TrackingStatus::Tracked;
+    fallback += r.tracking.status == fusion::TrackingStatus::Fallback;
+    skipped += !r.integrated;
+    poses.push_back(r.tracking.T_world_camera);
+    stamps.push_back(t_s);
+    if (gt) {
+      est_with_gt.push_back(r.tracking.T_world_camera);
+      gt_matched.push_back(*gt);
+    }
+  }
+  progress.finish();
+  if (poses.empty()) fail(ErrorCategory::Input, "EuRoC folder '{}': no frame could be read", mav0.string());
+
+  Json metrics;
+  metrics["dataset"] = opt.dataset.string();
+  metrics["format"] = "euroc";
+  metrics["frames"] = poses.size();
+  metrics["first_frame"] = first;
+  metrics["tracking_mode"] = cfg.fusion.tracking.mode;
+  metrics["frames_tracked"] = tracked;
+  metrics["frames_fallback"] = fallback;
+  metrics["frames_skipped"] = skipped;
+  metrics["frames_missing"] = missing;
+  metrics["valid_depth_fraction"] = total_px > 0 ? static_cast<double>(valid_px) / static_cast<double>(total_px) : 0.0;
+  metrics["volume_memory_mb"] = pipe.volume().memoryBytes() / 1e6;
+  if (!gt_source.empty()) {
+    metrics["ground_truth"] = gt_source;
+    metrics["frames_with_ground_truth"] = gt_matched.size();
+  }
+  if (opt.initial_pose == "ground-truth" && gt_matched.size() == poses.size()) {
+    Json ate = ateJson(est_with_gt, gt_matched);
+    metrics["ate_rmse_m"] = ate["rmse"];
+    if (ate.contains("aligned_rmse")) metrics["ate_aligned_rmse_m"] = ate["aligned_rmse"];
+    metrics["rotation_error_deg"] = ate["rotation_deg"];
+    ate.erase("aligned_rmse");
+    ate.erase("rotation_deg");
+    metrics["ate_m"] = ate;
+  }
+  const Heightmap map = pipe.heightmap();
+  io::writeHeightmap(opt.out / "heightmap.yaml", map);
+  if (!cv::imwrite((opt.out / "heightmap.png").string(), colourise(map))) fail(ErrorCategory::Io, "cannot write heightmap.png");
+  metrics["heightmap"] = {{"frame", map.frame}, {"rows", map.geometry.rows}, {"cols", map.geometry.cols}, {"coverage", map.coverage()}};
+  if (!opt.no_mesh) {
+    ScopedTimer timer(pipe.profiler(), "mesh");
+    const fusion::TriangleMesh mesh = fusion::extractMesh(pipe.volume(), cfg.fusion.min_weight, cfg.fusion.min_observations);
+    writePly(opt.out / "mesh.ply", mesh);
+    metrics["mesh_triangles"] = mesh.triangles.size();
+  }
+  writeTrajectory(opt.out / "trajectory.txt", stamps, poses);
+  metrics["stage_ms"] = pipe.profiler().toJson();
+  writeJsonFile(opt.out / "metrics.json", metrics);
+  std::cout << fmt::format("fused {} EuRoC frames from frame {} ({} tracked, {} fallback, {} skipped, {} missing), valid depth {:.0f}%", poses.size(),
+                           first, tracked, fallback, skipped, missing, 100.0 * metrics["valid_depth_fraction"].get<double>());
+  if (metrics.contains("ate_rmse_m")) std::cout << fmt::format(", ATE RMSE {:.4f} m", metrics["ate_rmse_m"].get<double>());
+  std::cout << fmt::format(", heightmap coverage {:.0f}%\n", 100.0 * map.coverage());
+  return 0;
+}
+
 int runFuse(const FuseOptions& opt, const Config& cfg) {
   if (opt.out.empty()) fail(ErrorCategory::Input, "--out is required");
   if (opt.stride < 1) fail(ErrorCategory::Input, "--stride must be >= 1, got {}", opt.stride);
   std::error_code ec;
   if (!fs::exists(opt.dataset, ec)) fail(ErrorCategory::Input, "data set '{}' does not exist", opt.dataset.string());
   if (fs::is_regular_file(opt.dataset / "dataset.yaml", ec)) return runFuseStereo(opt, cfg);
+  if (fs::is_regular_file(opt.dataset / "mav0" / "cam0" / "data.csv", ec)) return runFuseEuroc(opt, cfg, opt.dataset / "mav0");
+  if (fs::is_regular_file(opt.dataset / "cam0" / "data.csv", ec)) return runFuseEuroc(opt, cfg, opt.dataset);
   bool is_seven = false;
   if (fs::is_directory(opt.dataset, ec))
     for (const auto& e : fs::directory_iterator(opt.dataset, ec))
@@ -602,7 +758,7 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
   if (!is_seven)
     fail(ErrorCategory::Input,
          "'{}' is not a data set 'fuse' can read (supported: footfall stereo sequences with dataset.yaml, 7-Scenes "
-         "RGB-D folders with frame-NNNNNN.depth.png + pose.txt)",
+         "RGB-D folders with frame-NNNNNN.depth.png + pose.txt, EuRoC MAV folders with mav0/cam0 and mav0/cam1)",
          opt.dataset.string());
   const io::SevenScenesSequence seq = io::openSevenScenes(opt.dataset);
   fs::create_directories(opt.out, ec);
@@ -757,7 +913,7 @@ void registerBenchFusion(CLI::App& app, Context& context) {
 
 void registerFuseCommands(CLI::App& app, Context& context) {
   registerBenchFusion(app, context);
-  auto* fuse = app.add_subcommand("fuse", "fuse a stereo sequence (footfall sim render) or an RGB-D sequence (7-Scenes layout) into the rolling TSDF; writes heightmap, mesh, trajectory, metrics");
+  auto* fuse = app.add_subcommand("fuse", "fuse a stereo sequence (footfall sim render), an RGB-D sequence (7-Scenes layout) or EuRoC MAV stereo into the rolling TSDF; writes heightmap, mesh, trajectory, metrics");
   auto opt = std::make_shared<FuseOptions>();
   auto sources = std::make_shared<ConfigSources>();
   sources->robot = "atlas";
@@ -770,6 +926,8 @@ void registerFuseCommands(CLI::App& app, Context& context) {
       ->check(CLI::IsMember({"ground-truth", "identity"}));
   fuse->add_flag("--gt-prior", opt->use_gt_prior, "feed the data set poses as the state-estimator prior (tests fused/kinematic modes)");
   fuse->add_flag("--no-mesh", opt->no_mesh, "skip mesh.ply");
+  fuse->add_option("--ground-truth", opt->ground_truth,
+                   "EuRoC: body poses in TUM format (t x y z qx qy qz qw); default mav0/state_groundtruth_estimate0/data.csv");
   fuse->add_option("--prior", opt->prior, "stereo sequences: the tracking prior: the recorded state estimate, ground truth or none")
       ->check(CLI::IsMember({"estimate", "ground-truth", "none"}));
   fuse->add_option("--depth", opt->depth,

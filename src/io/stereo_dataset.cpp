@@ -184,4 +184,29 @@ std::vector<EurocStereoFrame> readEurocStereoFrames(const std::filesystem::path&
   return pairs;
 }
 
+std::vector<std::pair<double, Eigen::Isometry3d>> readEurocGroundTruthCsv(const std::filesystem::path& csv_file) {
+  std::ifstream in(csv_file);
+  if (!in) fail(ErrorCategory::Input, "cannot read EuRoC ground truth '{}'", csv_file.string());
+  std::vector<std::pair<double, Eigen::Isometry3d>> poses;
+  std::string line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream row(line);
+    std::int64_t t_ns = 0;
+    double v[7];
+    if (!(row >> t_ns)) fail(ErrorCategory::Input, "{}:{}: expected a timestamp in ns", csv_file.string(), line_no);
+    for (double& x : v)
+      if (!(row >> x) || !std::isfinite(x)) fail(ErrorCategory::Input, "{}:{}: expected p_x p_y p_z q_w q_x q_y q_z", csv_file.string(), line_no);
+    const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+    if (std::abs(q.norm() - 1.0) > 1e-3) fail(ErrorCategory::Input, "{}:{}: quaternion of norm {:.4f}", csv_file.string(), line_no, q.norm());
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    poses.emplace_back(static_cast<double>(t_ns) * 1e-9, T);
+  }
+  return poses;
+}
+
 }  // namespace footfall::io

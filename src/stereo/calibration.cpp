@@ -494,6 +494,12 @@ StereoCalibration readEurocCalibration(const fs::path& cam0_file, const fs::path
   return c;
 }
 
+Eigen::Isometry3d readEurocBodyFromSensor(const fs::path& file) {
+  const YAML::Node root = loadYaml(file, "EuRoC sensor.yaml");
+  const YAML::Node tbs = need(root, "T_BS", file);
+  return isometryFrom16(numbers(need(tbs, "data", file, "T_BS"), file, "T_BS.data", 16), file, "T_BS");
+}
+
 // --- dataset.yaml rig block ---------------------------------------------------------------------
 std::string datasetRigYaml(const StereoCalibration& calib) {
   calib.validate();

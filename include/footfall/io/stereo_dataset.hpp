@@ -7,9 +7,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 namespace footfall::io {
@@ -52,5 +54,10 @@ struct EurocStereoFrame {
   std::filesystem::path left, right;
 };
 std::vector<EurocStereoFrame> readEurocStereoFrames(const std::filesystem::path& mav0_dir);
+
+/// EuRoC ground truth, state_groundtruth_estimate0/data.csv (timestamp [ns], p [m], q [w x y z],
+/// then velocities and biases, ignored): body (IMU) poses in the world, time in seconds. An empty
+/// file gives none; a malformed row is an Error(Input) naming file and line.
+std::vector<std::pair<double, Eigen::Isometry3d>> readEurocGroundTruthCsv(const std::filesystem::path& csv_file);
 
 }  // namespace footfall::io

@@ -74,6 +74,9 @@ void writeRosCameraInfo(const std::filesystem::path& left_file, const std::files
 StereoCalibration readKalibrCamchain(const std::filesystem::path& file);
 void writeKalibrCamchain(const std::filesystem::path& file, const StereoCalibration& calib);
 StereoCalibration readEurocCalibration(const std::filesystem::path& cam0_sensor_yaml, const std::filesystem::path& cam1_sensor_yaml);
+/// T_BS of a EuRoC sensor.yaml: the camera's pose in the body (IMU) frame, the frame EuRoC's
+/// ground truth is given in. Throws Error(Input) naming the file for a missing or bad T_BS.
+Eigen::Isometry3d readEurocBodyFromSensor(const std::filesystem::path& sensor_yaml);
 
 /// The dataset.yaml rig block. A rectified rig uses the flat form of docs/formats.md (the
 /// footfall stereo sequence):
