@@ -249,6 +249,50 @@ Json ateJson(const std::vector<Eigen::Isometry3d>& poses, const std::vector<Eige
   return j;
 }
 
+/// A stereo depth frame (and the rectified left image as intensity, may be empty) as the fusion
+/// input; views, so `depth` and `intensity` must outlive it.
+fusion::FusionFrame fusionFrameOf(const PinholeCamera& K, const stereo::DepthFrame& depth, const cv::Mat& intensity, double t_s) {
+  fusion::FusionFrame frame;
+  frame.camera = K;
+  frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
+  frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
+  if (!intensity.empty())
+    frame.intensity = {intensity.ptr<float>(), intensity.cols, intensity.rows, static_cast<std::ptrdiff_t>(intensity.step1())};
+  frame.timestamp_s = t_s;
+  return frame;
+}
+
+/// metrics ate_rmse_m (first pose shared), ate_aligned_rmse_m (TUM), rotation_error_deg, ate_m.
+void addAteMetrics(const std::vector<Eigen::Isometry3d>& poses, const std::vector<Eigen::Isometry3d>& ref, Json& metrics) {
+  Json ate = ateJson(poses, ref);
+  metrics["ate_rmse_m"] = ate["rmse"];
+  if (ate.contains("aligned_rmse")) metrics["ate_aligned_rmse_m"] = ate["aligned_rmse"];
+  metrics["rotation_error_deg"] = ate["rotation_deg"];
+  ate.erase("aligned_rmse");
+  ate.erase("rotation_deg");
+  metrics["ate_m"] = ate;
+}
+
+/// The outputs every data set writes: heightmap.yaml/.tiff/.png, mesh.ply (unless --no-mesh),
+/// trajectory.txt and metrics.json (with the heightmap's summary and the stage timings).
+Heightmap writeFuseOutputs(const FuseOptions& opt, const Config& cfg, fusion::FusionPipeline& pipe, const std::vector<double>& stamps,
+                           const std::vector<Eigen::Isometry3d>& poses, Json& metrics) {
+  Heightmap map = pipe.heightmap();
+  io::writeHeightmap(opt.out / "heightmap.yaml", map);
+  if (!cv::imwrite((opt.out / "heightmap.png").string(), colourise(map))) fail(ErrorCategory::Io, "cannot write heightmap.png");
+  metrics["heightmap"] = {{"frame", map.frame}, {"rows", map.geometry.rows}, {"cols", map.geometry.cols}, {"coverage", map.coverage()}};
+  if (!opt.no_mesh) {
+    ScopedTimer timer(pipe.profiler(), "mesh");
+    const fusion::TriangleMesh mesh = fusion::extractMesh(pipe.volume(), cfg.fusion.min_weight, cfg.fusion.min_observations);
+    writePly(opt.out / "mesh.ply", mesh);
+    metrics["mesh_triangles"] = mesh.triangles.size();
+  }
+  writeTrajectory(opt.out / "trajectory.txt", stamps, poses);
+  metrics["stage_ms"] = pipe.profiler().toJson();
+  writeJsonFile(opt.out / "metrics.json", metrics);
+  return map;
+}
+
 int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
   const io::StereoSequenceInfo info = io::readStereoSequenceInfo(opt.dataset);
   if (info.frames == 0) fail(ErrorCategory::Input, "stereo sequence '{}' has no frames", opt.dataset.string());
@@ -358,13 +402,7 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
     total_px += std::int64_t(depth.width()) * depth.height();
     cv::Mat intensity;
     if (load_intensity) f.left.convertTo(intensity, CV_32F, 1.0 / 255.0);
-    fusion::FusionFrame frame;
-    frame.camera = K;
-    frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
-    frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
-    if (!intensity.empty())
-      frame.intensity = {intensity.ptr<float>(), intensity.cols, intensity.rows, static_cast<std::ptrdiff_t>(intensity.step1())};
-    frame.timestamp_s = f.timestamp_s;
+    fusion::FusionFrame frame = fusionFrameOf(K, depth, intensity, f.timestamp_s);
     if (opt.prior == "estimate") frame.T_world_camera_prior = f.T_world_left_estimate;
     else if (opt.prior == "ground-truth") frame.T_world_camera_prior = f.T_world_left_gt;
     if (poses.empty()) pipe.setInitialPose(opt.initial_pose == "ground-truth" ? f.T_world_left_gt : Eigen::Isometry3d::Identity());
@@ -564,19 +602,7 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
     if (!cv::imwrite((opt.out / "course_error.png").string(), img)) fail(ErrorCategory::Io, "cannot write course_error.png");
   }
 
-  const Heightmap map = pipe.heightmap();
-  io::writeHeightmap(opt.out / "heightmap.yaml", map);
-  if (!cv::imwrite((opt.out / "heightmap.png").string(), colourise(map))) fail(ErrorCategory::Io, "cannot write heightmap.png");
-  metrics["heightmap"] = {{"frame", map.frame}, {"rows", map.geometry.rows}, {"cols", map.geometry.cols}, {"coverage", map.coverage()}};
-  if (!opt.no_mesh) {
-    ScopedTimer timer(pipe.profiler(), "mesh");
-    const fusion::TriangleMesh mesh = fusion::extractMesh(pipe.volume(), cfg.fusion.min_weight, cfg.fusion.min_observations);
-    writePly(opt.out / "mesh.ply", mesh);
-    metrics["mesh_triangles"] = mesh.triangles.size();
-  }
-  writeTrajectory(opt.out / "trajectory.txt", stamps, poses);
-  metrics["stage_ms"] = pipe.profiler().toJson();
-  writeJsonFile(opt.out / "metrics.json", metrics);
+  writeFuseOutputs(opt, cfg, pipe, stamps, poses, metrics);
   std::cout << fmt::format("fused {} frames ({} tracked, {} fallback, {} skipped, {} missing)", poses.size(), tracked, fallback, skipped, missing);
   if (metrics.contains("ate_rmse_m"))
     std::cout << fmt::format(", ATE RMSE {:.4f} m (state estimate {:.4f} m)", metrics["ate_rmse_m"].get<double>(),
@@ -671,13 +697,7 @@ int runFuseEuroc(const FuseOptions& opt, const Config& cfg, const fs::path& mav0
     total_px += std::int64_t(depth.width()) * depth.height();
     cv::Mat intensity;
     if (cfg.fusion.tracking.photometric_weight > 0) res.left_rect.convertTo(intensity, CV_32F, 1.0 / 255.0);
-    fusion::FusionFrame frame;
-    frame.camera = K;
-    frame.depth_m = {depth.depth_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.depth_m.step1())};
-    frame.sigma_m = {depth.sigma_m.ptr<float>(), depth.width(), depth.height(), static_cast<std::ptrdiff_t>(depth.sigma_m.step1())};
-    if (!intensity.empty())
-      frame.intensity = {intensity.ptr<float>(), intensity.cols, intensity.rows, static_cast<std::ptrdiff_t>(intensity.step1())};
-    frame.timestamp_s = t_s;
+    fusion::FusionFrame frame = fusionFrameOf(K, depth, intensity, t_s);
     const std::optional<Eigen::Isometry3d> gt = gtAt(t_s);
     if (opt.use_gt_prior && gt) frame.T_world_camera_prior = *gt;
     if (poses.empty()) pipe.setInitialPose(opt.initial_pose == "ground-truth" && gt ? *gt : Eigen::Isometry3d::Identity());
@@ -712,27 +732,9 @@ int runFuseEuroc(const FuseOptions& opt, const Config& cfg, const fs::path& mav0
     metrics["frames_with_ground_truth"] = gt_matched.size();
   }
   if (opt.initial_pose == "ground-truth" && gt_matched.size() == poses.size()) {
-    Json ate = ateJson(est_with_gt, gt_matched);
-    metrics["ate_rmse_m"] = ate["rmse"];
-    if (ate.contains("aligned_rmse")) metrics["ate_aligned_rmse_m"] = ate["aligned_rmse"];
-    metrics["rotation_error_deg"] = ate["rotation_deg"];
-    ate.erase("aligned_rmse");
-    ate.erase("rotation_deg");
-    metrics["ate_m"] = ate;
+    addAteMetrics(est_with_gt, gt_matched, metrics);
   }
-  const Heightmap map = pipe.heightmap();
-  io::writeHeightmap(opt.out / "heightmap.yaml", map);
-  if (!cv::imwrite((opt.out / "heightmap.png").string(), colourise(map))) fail(ErrorCategory::Io, "cannot write heightmap.png");
-  metrics["heightmap"] = {{"frame", map.frame}, {"rows", map.geometry.rows}, {"cols", map.geometry.cols}, {"coverage", map.coverage()}};
-  if (!opt.no_mesh) {
-    ScopedTimer timer(pipe.profiler(), "mesh");
-    const fusion::TriangleMesh mesh = fusion::extractMesh(pipe.volume(), cfg.fusion.min_weight, cfg.fusion.min_observations);
-    writePly(opt.out / "mesh.ply", mesh);
-    metrics["mesh_triangles"] = mesh.triangles.size();
-  }
-  writeTrajectory(opt.out / "trajectory.txt", stamps, poses);
-  metrics["stage_ms"] = pipe.profiler().toJson();
-  writeJsonFile(opt.out / "metrics.json", metrics);
+  const Heightmap map = writeFuseOutputs(opt, cfg, pipe, stamps, poses, metrics);
   std::cout << fmt::format("fused {} EuRoC frames from frame {} ({} tracked, {} fallback, {} skipped, {} missing), valid depth {:.0f}%", poses.size(),
                            first, tracked, fallback, skipped, missing, 100.0 * metrics["valid_depth_fraction"].get<double>());
   if (metrics.contains("ate_rmse_m")) std::cout << fmt::format(", ATE RMSE {:.4f} m", metrics["ate_rmse_m"].get<double>());
@@ -819,13 +821,7 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
   if (missing_gt == 0 && !gt.empty() && opt.initial_pose == "ground-truth") {
     // ate_rmse_m shares the first pose; ate_aligned_rmse_m is the TUM RGB-D benchmark's ATE
     // (RMSE after a rigid alignment of the whole trajectory).
-    Json ate = ateJson(poses, gt);
-    metrics["ate_rmse_m"] = ate["rmse"];
-    if (ate.contains("aligned_rmse")) metrics["ate_aligned_rmse_m"] = ate["aligned_rmse"];
-    metrics["rotation_error_deg"] = ate["rotation_deg"];
-    ate.erase("aligned_rmse");
-    ate.erase("rotation_deg");
-    metrics["ate_m"] = ate;
+    addAteMetrics(poses, gt, metrics);
   }
 
   // Surface consistency: distance of each sampled frame's depth points to the fused surface
@@ -850,19 +846,7 @@ int runFuse(const FuseOptions& opt, const Config& cfg) {
     metrics["surface_distance_frames"] = consistency_frames.size();
   }
 
-  const Heightmap map = pipe.heightmap();
-  io::writeHeightmap(opt.out / "heightmap.yaml", map);
-  if (!cv::imwrite((opt.out / "heightmap.png").string(), colourise(map))) fail(ErrorCategory::Io, "cannot write heightmap.png");
-  metrics["heightmap"] = {{"frame", map.frame}, {"rows", map.geometry.rows}, {"cols", map.geometry.cols}, {"coverage", map.coverage()}};
-  if (!opt.no_mesh) {
-    ScopedTimer timer(pipe.profiler(), "mesh");
-    const fusion::TriangleMesh mesh = fusion::extractMesh(pipe.volume(), cfg.fusion.min_weight, cfg.fusion.min_observations);
-    writePly(opt.out / "mesh.ply", mesh);
-    metrics["mesh_triangles"] = mesh.triangles.size();
-  }
-  writeTrajectory(opt.out / "trajectory.txt", stamps, poses);
-  metrics["stage_ms"] = pipe.profiler().toJson();
-  writeJsonFile(opt.out / "metrics.json", metrics);
+  writeFuseOutputs(opt, cfg, pipe, stamps, poses, metrics);
   std::cout << fmt::format("fused {} frames ({} tracked, {} fallback, {} skipped)", poses.size(), tracked, fallback, skipped);
   if (metrics.contains("ate_rmse_m")) std::cout << fmt::format(", ATE RMSE {:.4f} m", metrics["ate_rmse_m"].get<double>());
   if (metrics.contains("ate_aligned_rmse_m")) std::cout << fmt::format(" ({:.4f} m aligned)", metrics["ate_aligned_rmse_m"].get<double>());
