@@ -1,5 +1,5 @@
 // Fusion of real stereo: the EuRoC V1_01_easy micro slice (raw VI-Sensor pairs, rectified from
-// the data set's calibration, matched, fused with visual tracking). The MAV stands still on the
+// the data set's calibration, matched, fused with visual tracking). The MAV is held still above the
 // Vicon room's floor for the whole slice, so the checks are a gravity-aligned, level floor at
 // the ground truth's floor height and a trajectory that stays put. Figures in
 // docs/results/fusion.md.
@@ -37,14 +37,14 @@ TEST(EurocFusion, TheFloorComesOutLevelAndTheTrajectoryStill) {
   // Measured 3.6 mm (the ground truth itself moves less than 3 mm over the slice).
   EXPECT_LT(m["ate_rmse_m"].get<double>(), 0.01);
 
-  // Floor: the most common height, and a plane through the cells near it (measured: z = 0.018 m,
-  // 1.3 deg from level, 47% of the known cells within 3 cm; the rest are mattresses and walls).
+  // Floor: the most common height, and a plane through the cells near it (measured: z = 0.014 m,
+  // 1.3 deg from level, 51% of the known cells within 3 cm; the rest are mattresses and walls).
   const Heightmap map = io::readHeightmap(out / "heightmap.yaml");
   std::vector<double> heights;
   for (int row = 0; row < map.geometry.rows; ++row)
     for (int col = 0; col < map.geometry.cols; ++col)
       if (map.known(row, col)) heights.push_back(map.height(row, col));
-  ASSERT_GT(heights.size(), 20000u);
+  ASSERT_GT(heights.size(), 38000u);  // 45,657 known cells (33,891 with the default shadow gate: stripes)
   std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
   const double floor_z = heights[heights.size() / 2];
   EXPECT_NEAR(floor_z, 0.0, 0.05);
