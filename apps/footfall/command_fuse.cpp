@@ -731,8 +731,8 @@ int runFuseEuroc(const FuseOptions& opt, const Config& cfg, const fs::path& mav0
     metrics["ground_truth"] = gt_source;
     metrics["frames_with_ground_truth"] = gt_matched.size();
   }
-  if (opt.initial_pose == "ground-truth" && gt_matched.size() == poses.size()) {
-    addAteMetrics(est_with_gt, gt_matched, metrics);
+  if (opt.initial_pose == "ground-truth" && gt_matched.size() >= 2) {
+    addAteMetrics(est_with_gt, gt_matched, metrics);  // over the frames with a ground-truth pose
   }
   const Heightmap map = writeFuseOutputs(opt, cfg, pipe, stamps, poses, metrics);
   std::cout << fmt::format("fused {} EuRoC frames from frame {} ({} tracked, {} fallback, {} skipped, {} missing), valid depth {:.0f}%", poses.size(),

@@ -176,7 +176,13 @@ void CameraTracker::prepare(const FusionFrame& frame) {
       if (has_intensity) downsampleImage(P.intensity.data(), P.camera.width, 2, L.camera.width, L.camera.height, L.intensity);
       if (config_.icp_depth_sigma_weighting) downsampleImage(P.sigma_m.data(), P.camera.width, 2, L.camera.width, L.camera.height, L.sigma_m);
     }
-    if (!config_.icp_depth_sigma_weighting) L.sigma_m.clear();
+    if (config_.icp_depth_sigma_weighting) {
+      // As in integration, a pixel without a usable sigma takes the frame's default.
+      for (float& s : L.sigma_m)
+        if (!(s > 0) || !std::isfinite(s)) s = static_cast<float>(frame.default_sigma_m);
+    } else {
+      L.sigma_m.clear();
+    }
     if (!has_intensity) L.intensity.clear();
     const int w = L.camera.width, h = L.camera.height;
     L.vertex.resize(std::size_t(w) * h);
@@ -316,8 +322,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
             if (depth_sigma) {
               // A depth error dz moves the point along its ray by dz p / z: along the normal by
               // dz |n . p| / z.
-              const float sz = L.sigma_m[i];
-              const double sr = (sz == sz ? sz : 0.0f) * std::abs(L.normal[i].dot(pc)) / pc.z();
+              const double sr = L.sigma_m[i] * std::abs(L.normal[i].dot(pc)) / pc.z();
               const double s2 = sigma * sigma + sr * sr, hub = 2 * std::sqrt(s2);
               wgt = (std::abs(r) <= hub ? 1.0 : hub / std::abs(r)) / s2;
             } else {

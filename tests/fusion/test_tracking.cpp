@@ -167,6 +167,31 @@ TEST(Tracking, DepthSigmaWeightingDiscountsNoisyFarPoints) {
   EXPECT_LT(ate_weighted, 0.8 * ate_uniform);
 }
 
+TEST(Tracking, APixelWithoutAUsableSigmaTakesTheFramesDefault) {
+  // Weighted ICP with a sigma image of NaN, zero and negative values tracks exactly as with no
+  // sigma image (every pixel at default_sigma_m), as integration treats them.
+  FusionConfig cfg = trackingConfig("visual");
+  cfg.tracking.icp_depth_sigma_weighting = true;
+  const PinholeCamera cam = camera();
+  auto run = [&](bool bad_sigma_image) {
+    FusionPipeline pipe(cfg);
+    std::vector<Eigen::Matrix4d> poses;
+    for (int i = 0; i < 8; ++i) {
+      const auto depth = renderDepth(blocksWithWalls(), cam, truePose(i));
+      std::vector<float> sigma(depth.size());
+      for (std::size_t k = 0; k < sigma.size(); ++k) sigma[k] = k % 3 == 0 ? NAN : k % 3 == 1 ? 0.0f : -1.0f;
+      FusionFrame f = test::makeFrame(cam, depth, 0.005);
+      if (bad_sigma_image) f.sigma_m = {sigma.data(), cam.width, cam.height, 0};
+      f.timestamp_s = i / 15.0;
+      if (i == 0) pipe.setInitialPose(truePose(0));
+      poses.push_back(pipe.process(f).tracking.T_world_camera.matrix());
+    }
+    return poses;
+  };
+  const auto with_default = run(false), with_bad = run(true);
+  for (std::size_t i = 0; i < with_default.size(); ++i) EXPECT_TRUE(with_bad[i] == with_default[i]) << "frame " << i;
+}
+
 TEST(Tracking, TwoThreadsGiveTheSamePosesOnEveryRun) {
   // The walking loop's simulated clock promises identical walks for one seed: the tracker's
   // sums over the image must not depend on which worker took which rows.
