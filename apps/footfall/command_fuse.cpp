@@ -249,6 +249,16 @@ Json ateJson(const std::vector<Eigen::Isometry3d>& poses, const std::vector<Eige
   return j;
 }
 
+/// Drops the pixels near depth edges of a stereo frame (fusion.stereo_edge_* settings; f B in
+/// pixel-metres converts depth to disparity).
+void maskStereoDepthEdges(const fusion::FusionConfig& c, double f_times_baseline, stereo::DepthFrame& depth) {
+  if (c.stereo_edge_mask_px <= 0 && c.stereo_edge_mask_background_px <= 0) return;
+  CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
+  fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
+                         c.stereo_edge_mask_px, c.stereo_edge_jump_px, f_times_baseline, c.stereo_edge_mask_background_px,
+                         c.stereo_edge_span_px, c.stereo_edge_span_jump_px);
+}
+
 /// A stereo depth frame (and the rectified left image as intensity, may be empty) as the fusion
 /// input; views, so `depth` and `intensity` must outlive it.
 fusion::FusionFrame fusionFrameOf(const PinholeCamera& K, const stereo::DepthFrame& depth, const cv::Mat& intensity, double t_s) {
@@ -391,13 +401,7 @@ int runFuseStereo(const FuseOptions& opt, const Config& cfg) {
       depth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
       depth.sigma_m.setTo(std::numeric_limits<float>::quiet_NaN(), grown);
     }
-    if (opt.depth == "stereo" && (cfg.fusion.stereo_edge_mask_px > 0 || cfg.fusion.stereo_edge_mask_background_px > 0)) {
-      CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
-      fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
-                             cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, K.fx * rig.baseline_m,
-                             cfg.fusion.stereo_edge_mask_background_px, cfg.fusion.stereo_edge_span_px,
-                             cfg.fusion.stereo_edge_span_jump_px);
-    }
+    if (opt.depth == "stereo") maskStereoDepthEdges(cfg.fusion, K.fx * rig.baseline_m, depth);
     valid_px += cv::countNonZero(depth.depth_m == depth.depth_m);
     total_px += std::int64_t(depth.width()) * depth.height();
     cv::Mat intensity;
@@ -687,12 +691,7 @@ int runFuseEuroc(const FuseOptions& opt, const Config& cfg, const fs::path& mav0
       res = stereo_pipe.process(left, right, t_s);
     }
     stereo::DepthFrame& depth = res.depth;
-    if (cfg.fusion.stereo_edge_mask_px > 0 || cfg.fusion.stereo_edge_mask_background_px > 0) {
-      CV_Assert(depth.depth_m.isContinuous() && depth.sigma_m.isContinuous());
-      fusion::maskDepthEdges(depth.depth_m.ptr<float>(), depth.sigma_m.ptr<float>(), depth.width(), depth.height(), depth.width(),
-                             cfg.fusion.stereo_edge_mask_px, cfg.fusion.stereo_edge_jump_px, f_times_b, cfg.fusion.stereo_edge_mask_background_px,
-                             cfg.fusion.stereo_edge_span_px, cfg.fusion.stereo_edge_span_jump_px);
-    }
+    maskStereoDepthEdges(cfg.fusion, f_times_b, depth);
     valid_px += cv::countNonZero(depth.depth_m == depth.depth_m);
     total_px += std::int64_t(depth.width()) * depth.height();
     cv::Mat intensity;

@@ -466,6 +466,13 @@ void writeKalibrCamchain(const fs::path& file, const StereoCalibration& calib) {
 }
 
 // --- EuRoC sensor.yaml -------------------------------------------------------------------------
+namespace {
+Eigen::Isometry3d eurocBodyFromSensor(const YAML::Node& root, const fs::path& file) {
+  const YAML::Node tbs = need(root, "T_BS", file);
+  return isometryFrom16(numbers(need(tbs, "data", file, "T_BS"), file, "T_BS.data", 16), file, "T_BS");
+}
+}  // namespace
+
 StereoCalibration readEurocCalibration(const fs::path& cam0_file, const fs::path& cam1_file) {
   auto read = [](const fs::path& file, Eigen::Isometry3d& T_B_S) {
     const YAML::Node root = loadYaml(file, "EuRoC sensor.yaml");
@@ -480,8 +487,7 @@ StereoCalibration readEurocCalibration(const fs::path& cam0_file, const fs::path
     if (dmodel != "radial-tangential")
       fail(ErrorCategory::Input, "{}: distortion_model '{}' is not supported (radial-tangential)", file.string(), dmodel);
     c.distortion = numbers(need(root, "distortion_coefficients", file), file, "distortion_coefficients", 4);
-    const YAML::Node tbs = need(root, "T_BS", file);
-    T_B_S = isometryFrom16(numbers(need(tbs, "data", file, "T_BS"), file, "T_BS.data", 16), file, "T_BS");
+    T_B_S = eurocBodyFromSensor(root, file);
     c.validate(file.string());
     return c;
   };
@@ -494,11 +500,7 @@ StereoCalibration readEurocCalibration(const fs::path& cam0_file, const fs::path
   return c;
 }
 
-Eigen::Isometry3d readEurocBodyFromSensor(const fs::path& file) {
-  const YAML::Node root = loadYaml(file, "EuRoC sensor.yaml");
-  const YAML::Node tbs = need(root, "T_BS", file);
-  return isometryFrom16(numbers(need(tbs, "data", file, "T_BS"), file, "T_BS.data", 16), file, "T_BS");
-}
+Eigen::Isometry3d readEurocBodyFromSensor(const fs::path& file) { return eurocBodyFromSensor(loadYaml(file, "EuRoC sensor.yaml"), file); }
 
 // --- dataset.yaml rig block ---------------------------------------------------------------------
 std::string datasetRigYaml(const StereoCalibration& calib) {

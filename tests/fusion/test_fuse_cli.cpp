@@ -94,5 +94,36 @@ TEST(FuseCli, UnreadableDataSetIsAnInputError) {
   std::filesystem::remove_all(out);
 }
 
+TEST(FuseCli, BadEurocFoldersAreInputErrors) {
+  const auto dir = test::tempDir("fuse-euroc-bad");
+  const auto out = (dir / "out").string();
+  // cam0 listed, cam1 missing: not a EuRoC layout.
+  std::filesystem::create_directories(dir / "a" / "mav0" / "cam0" / "data");
+  std::ofstream(dir / "a" / "mav0" / "cam0" / "data.csv") << "#timestamp [ns],filename\n1403715273262142976,1403715273262142976.png\n";
+  auto r = test::runCli("fuse \"" + (dir / "a").string() + "\" --out \"" + out + "\"");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is not a EuRoC mav0 folder"), std::string::npos) << r.err;
+  // Both cameras listed, no image shipped: no stereo pairs.
+  std::filesystem::create_directories(dir / "a" / "mav0" / "cam1" / "data");
+  std::filesystem::copy_file(dir / "a" / "mav0" / "cam0" / "data.csv", dir / "a" / "mav0" / "cam1" / "data.csv");
+  r = test::runCli("fuse \"" + (dir / "a").string() + "\" --out \"" + out + "\"");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("has no stereo pairs"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "metrics.json"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FuseCli, EurocGroundTruthThatMissesEveryFrameIsAnInputError) {
+  FOOTFALL_REQUIRE_DATA("euroc-V1_01_easy-micro");
+  const auto dir = test::tempDir("fuse-euroc-gt");
+  std::ofstream(dir / "gt.txt") << "1000.0 0 0 0 0 0 0 1\n1000.1 0 0 0 0 0 0 1\n";  // years before the recording
+  const auto r = test::runCli("fuse \"" + (test::dataRoot() / "euroc-V1_01_easy-micro").string() + "\" --out \"" + (dir / "out").string() +
+                              "\" --ground-truth \"" + (dir / "gt.txt").string() + "\"");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no pose within 5 ms"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "metrics.json"));
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace footfall
