@@ -75,6 +75,8 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("window_height_offset_m", window_height_offset_m, "window centre height relative to the camera (fuse; the walking loop centres the window on the soles)");
   v.field("window_recenter_m", window_recenter_m, "move the window once its target drifts this far");
   v.field("heightmap_resolution_m", heightmap_resolution_m, "heightmap cell size");
+  v.field("heightmap_min_seen_frames", heightmap_min_seen_frames,
+          "heightmap: a column's top only where measured points of at least this many frames fell (0 = off)");
   v.field("heightmap_max_crossing_step_voxels", heightmap_max_crossing_step_voxels,
           "a zero crossing with a larger SDF step (in voxels) is an occlusion shadow, not a surface (0 = off)");
   v.section("tracking", tracking, "camera tracking");
@@ -109,6 +111,7 @@ void FusionConfig::validate() const {
   if (!(window_ahead_m >= 0) || !std::isfinite(window_height_offset_m) || !(window_recenter_m >= 0))
     fail(ErrorCategory::Config, "fusion window placement fields must be finite (ahead and recenter >= 0)");
   if (!(heightmap_resolution_m > 0)) fail(ErrorCategory::Config, "fusion.heightmap_resolution_m must be positive");
+  if (heightmap_min_seen_frames < 0) fail(ErrorCategory::Config, "fusion.heightmap_min_seen_frames must be >= 0 (0 = off), got {}", heightmap_min_seen_frames);
   if (!(heightmap_max_crossing_step_voxels >= 0) || !std::isfinite(heightmap_max_crossing_step_voxels))
     fail(ErrorCategory::Config, "fusion.heightmap_max_crossing_step_voxels must be >= 0 (0 = off), got {}", heightmap_max_crossing_step_voxels);
   tracking.validate();

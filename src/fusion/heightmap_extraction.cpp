@@ -19,6 +19,7 @@ HeightmapExtractionOptions HeightmapExtractionOptions::fromConfig(const FusionCo
   o.min_observations = config.min_observations;
   o.weight_reference_sigma_m = config.weight_reference_sigma_m;
   o.max_crossing_step_m = config.heightmap_max_crossing_step_voxels * config.voxel_size_m;
+  o.min_seen_frames = config.heightmap_min_seen_frames;
   return o;
 }
 
@@ -39,6 +40,9 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
   const float min_q = static_cast<float>(options.min_weight) * Voxel::kWeightScale;
   const int min_obs = options.min_observations;
   const float max_step = static_cast<float>(options.max_crossing_step_m);
+  const std::uint32_t min_seen = static_cast<std::uint32_t>(std::max(0, options.min_seen_frames));
+  if (min_seen > 0 && !volume.countsSeenColumns())
+    fail(ErrorCategory::Config, "heightmap extraction: min_seen_frames = {} needs a volume that counts seen columns (fusion.heightmap_min_seen_frames > 0)", min_seen);
   const float vs = static_cast<float>(vs_);
   const float sref2 = static_cast<float>(options.weight_reference_sigma_m * options.weight_reference_sigma_m);
   constexpr int kB = TsdfVolume::kBlock;
@@ -73,6 +77,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
         for (int ly = ly0; ly < ly1; ++ly)
           for (int lx = lx0; lx < lx1; ++lx) {
             const int ix = bx * kB + lx, iy = by * kB + ly;
+            if (min_seen > 0 && volume.columnSeenFrames(o.x() + ix, o.y() + iy) < min_seen) continue;
             const Voxel* above = nullptr;
             bool found = false;
             for (int bz = nbz - 1; bz >= 0 && !found; --bz) {

@@ -59,6 +59,8 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   block_has_data_.assign(blockCount(), 0);
   block_min_sdf_.assign(blockCount(), INFINITY);
   block_stamp_.assign(blockCount(), 0);
+  column_seen_.assign(std::size_t(dims().x()) * dims().y(), 0u);
+  column_stamp_.assign(column_seen_.size(), 0u);
   active_.reserve(blockCount());
   for (int a = 0; a < 3; ++a) super_dims_[a] = (blocks_[a] + kSuper - 1) / kSuper;
   super_has_data_.assign(std::size_t(super_dims_.prod()), 0);
@@ -75,7 +77,7 @@ TsdfVolume::~TsdfVolume() = default;
 
 std::size_t TsdfVolume::memoryBytes() const {
   return voxels_.size() * sizeof(Voxel) + block_has_data_.size() + block_min_sdf_.size() * sizeof(float) +
-         block_stamp_.size() * sizeof(std::uint32_t) +
+         block_stamp_.size() * sizeof(std::uint32_t) + (column_seen_.size() + column_stamp_.size()) * sizeof(std::uint32_t) +
          active_.capacity() * sizeof(int);
 }
 
@@ -96,6 +98,8 @@ void TsdfVolume::clearStorageBlock(int s) {
 
 void TsdfVolume::clear() {
   for (int s = 0; s < blockCount(); ++s) clearStorageBlock(s);
+  std::fill(column_seen_.begin(), column_seen_.end(), 0u);
+  std::fill(column_stamp_.begin(), column_stamp_.end(), 0u);
   updateOccupancySummary();
 }
 
@@ -126,6 +130,19 @@ void TsdfVolume::moveTo(const Eigen::Vector3i& origin_voxel) {
     for (int a = 0; a < 3; ++a) inside = inside && old_gb[a] >= nb[a] && old_gb[a] < nb[a] + blocks_[a];
     if (!inside) clearStorageBlock(s);
   }
+  // Columns whose ring slot now stands for another global column start unseen.
+  const int nx = dims().x(), ny = dims().y();
+  const int ox = origin_block_.x() * kBlock, oy = origin_block_.y() * kBlock, nox = nb.x() * kBlock, noy = nb.y() * kBlock;
+  if (ox != nox || oy != noy)
+    for (int sy = 0; sy < ny; ++sy) {
+      const bool keep_y = oy + floorModPos(sy - oy, ny) == noy + floorModPos(sy - noy, ny);
+      for (int sx = 0; sx < nx; ++sx) {
+        if (keep_y && ox + floorModPos(sx - ox, nx) == nox + floorModPos(sx - nox, nx)) continue;
+        const std::size_t slot = std::size_t(sy) * nx + sx;
+        column_seen_[slot] = 0;
+        column_stamp_[slot] = 0;
+      }
+    }
   origin_block_ = nb;
   for (int a = 0; a < 3; ++a) ring_offset_[a] = floorMod(nb[a], blocks_[a]);
   updateOccupancySummary();
@@ -284,6 +301,53 @@ void TsdfVolume::markCarvingCandidates(const FusionFrame& frame, const Eigen::Is
       active_.push_back(s);
     }
   }
+}
+
+void TsdfVolume::markSeenColumns(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera, float dmin, float dmax) {
+  if (++seen_frame_ == 0) {  // wrapped: no column may look counted already
+    std::fill(column_stamp_.begin(), column_stamp_.end(), 0u);
+    seen_frame_ = 1;
+  }
+  const std::uint32_t frame_id = seen_frame_;
+  const PinholeCamera& cam = frame.camera;
+  const int nx = dims().x(), ny = dims().y();
+  const int gx0 = origin_block_.x() * kBlock, gy0 = origin_block_.y() * kBlock;
+  const Eigen::Matrix3d R = T_world_camera.linear();
+  const Eigen::Vector3d C = T_world_camera.translation();
+  const double inv_fx = 1.0 / cam.fx, inv_fy = 1.0 / cam.fy;
+  constexpr int kStride = 2;  // every second pixel; the footprint below covers the gaps
+  const int rows = (cam.height + kStride - 1) / kStride;
+  std::atomic<int> next{0};
+  auto work = [&](int) {
+    for (;;) {
+      const int row = next.fetch_add(1, std::memory_order_relaxed);
+      if (row >= rows) break;
+      const int v = row * kStride;
+      const float* drow = frame.depth_m.row(v);
+      const Eigen::Vector3d ray_row = R * Eigen::Vector3d(-cam.cx * inv_fx, (v - cam.cy) * inv_fy, 1.0);
+      for (int u = 0; u < cam.width; u += kStride) {
+        const float d = drow[u];
+        if (!validDepth(d, dmin, dmax)) continue;
+        const Eigen::Vector3d ray = ray_row + R.col(0) * (u * inv_fx);
+        const Eigen::Vector3d p = C + static_cast<double>(d) * ray;
+        // Half the sampled pixel's footprint on level ground (stretched along the ground by the
+        // ray's elevation), in voxels: far pixels cover several columns.
+        const double sin_elev = std::max(0.3, -ray.z() / ray.norm());
+        const int reach = std::min(2, static_cast<int>(0.5 * kStride * d * inv_fx / sin_elev * inv_voxel_size_));
+        const int cx = static_cast<int>(std::floor(p.x() * inv_voxel_size_)), cy = static_cast<int>(std::floor(p.y() * inv_voxel_size_));
+        for (int gy = cy - reach; gy <= cy + reach; ++gy) {
+          if (gy < gy0 || gy >= gy0 + ny) continue;
+          for (int gx = cx - reach; gx <= cx + reach; ++gx) {
+            if (gx < gx0 || gx >= gx0 + nx) continue;
+            const std::size_t slot = columnSlot(gx, gy);
+            if (std::atomic_ref<std::uint32_t>(column_stamp_[slot]).exchange(frame_id, std::memory_order_relaxed) != frame_id)
+              std::atomic_ref<std::uint32_t>(column_seen_[slot]).fetch_add(1, std::memory_order_relaxed);
+          }
+        }
+      }
+    }
+  };
+  pool_->forEachWorker(work);
 }
 
 IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera) {
@@ -465,6 +529,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
     worker_carved_[worker] = carved;
   };
   pool_->forEachWorker(work);
+  if (countsSeenColumns()) markSeenColumns(frame, T_world_camera, dmin, dmax);
   updateOccupancySummary();
   for (int w = 0; w < pool_->threads(); ++w) {
     stats.voxels_updated += worker_updates_[w];

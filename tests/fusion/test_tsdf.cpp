@@ -460,6 +460,63 @@ TEST(Heightmap, OcclusionShadowBehindARimIsNotASurface) {
   EXPECT_GE(gated.floor_known, ungated.floor_known);  // the floor beyond the shadow is still found
 }
 
+// The same shadow from what the frames measured: no view puts a point behind the rim, so with
+// fusion.heightmap_min_seen_frames the columns there stay unknown even without the crossing
+// gate, while the box top and the floor beyond the shadow (both measured) keep their cells.
+TEST(Heightmap, ColumnsNoMeasuredPointFellOnStayUnknown) {
+  auto fuse = [](int min_seen) {
+    FusionConfig cfg = smallConfig();
+    cfg.min_weight = 0.05;
+    cfg.heightmap_max_crossing_step_voxels = 0.0;  // no gate: the seen columns alone decide
+    cfg.heightmap_min_seen_frames = min_seen;
+    TsdfVolume vol(cfg);
+    integrateShadowViews(vol, shadowScene());
+    return shadowCells(extractHeightmap(vol, Eigen::Isometry3d::Identity(), HeightmapExtractionOptions::fromConfig(cfg)));
+  };
+  const ShadowCells all = fuse(0), seen = fuse(2);
+  ASSERT_GT(all.ghosts, 100) << "the scene must produce a shadow ghost without the gate";
+  EXPECT_EQ(seen.ghosts, 0) << "ghost cells behind the rim";
+  EXPECT_GE(seen.floor_known, all.floor_known - 5) << "the floor beyond the shadow";
+  EXPECT_GT(seen.floor_known, 100);
+  EXPECT_GT(seen.top_known, 0.95 * 24 * 54) << "the box top";
+}
+
+// Each frame counts once per column however many of its points land there; the count follows
+// the window (a column that leaves and comes back starts from zero) and is only kept when asked.
+TEST(Tsdf, SeenColumnsCountFramesAndLeaveWithTheWindow) {
+  SyntheticScene scene;
+  scene.ground_z = 0.0;
+  const PinholeCamera cam = testCamera();
+  const Eigen::Isometry3d T = lookingDown({-0.5, 0.0, 1.2}, 0.0, 50.0 * M_PI / 180);
+  const auto depth = renderDepth(scene, cam, T);
+  FusionConfig cfg = smallConfig();
+  cfg.heightmap_min_seen_frames = 1;
+  TsdfVolume vol(cfg);
+  vol.centreOn({0.4, 0, 0.25});
+  for (int i = 0; i < 3; ++i) vol.integrate(makeFrame(cam, depth, 0.01), T);
+  // The optical axis meets the floor 1.2 / tan(50 deg) = 1.0 m ahead of the camera.
+  const Eigen::Vector3i g = vol.voxelIndexAt({0.5, 0.0, 0.0});
+  EXPECT_EQ(vol.columnSeenFrames(g.x(), g.y()), 3u);
+  const Eigen::Vector3i behind = vol.voxelIndexAt({-0.45, 0.0, 0.0});  // under the camera: out of view
+  EXPECT_EQ(vol.columnSeenFrames(behind.x(), behind.y()), 0u);
+  const Eigen::Vector3d centre = vol.centre();
+  vol.centreOn(centre + Eigen::Vector3d(8.0, 0, 0));
+  EXPECT_EQ(vol.columnSeenFrames(g.x(), g.y()), 0u) << "outside the window";
+  vol.centreOn(centre);
+  EXPECT_EQ(vol.columnSeenFrames(g.x(), g.y()), 0u) << "a column that left the window starts unseen";
+  vol.integrate(makeFrame(cam, depth, 0.01), T);
+  EXPECT_EQ(vol.columnSeenFrames(g.x(), g.y()), 1u);
+
+  FusionConfig off = smallConfig();
+  TsdfVolume uncounted(off);
+  uncounted.centreOn({0.4, 0, 0.25});
+  uncounted.integrate(makeFrame(cam, depth, 0.01), T);
+  EXPECT_EQ(uncounted.columnSeenFrames(g.x(), g.y()), 0u);
+  HeightmapExtractionOptions opts = HeightmapExtractionOptions::fromConfig(off);
+  opts.min_seen_frames = 2;
+  EXPECT_THROW(extractHeightmap(uncounted, Eigen::Isometry3d::Identity(), opts), Error);
+}
+
 // The same shadow, from its cause: near the rim the band behind the box top runs past the rim
 // into the shadow, where only the free space seen over the rim answers it. With the band behind
 // a pixel limited by its image distance to the depth jump (fusion.rim_behind_factor), no ghost

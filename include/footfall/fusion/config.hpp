@@ -105,6 +105,11 @@ struct FusionConfig {
   /// not a surface but the edge of an occlusion shadow (free space seen over a block's rim above
   /// voxels that were only ever behind that rim); the column search goes on below it. 0 = off.
   double heightmap_max_crossing_step_voxels = 3.0;
+  /// A column's top is output only where the measured points of at least this many frames fell
+  /// on it (TsdfVolume::columnSeenFrames). The voxels of an occlusion shadow, ground no camera
+  /// position saw, take distances from the band behind the rim that hides them and would fuse a
+  /// ramp falling from the rim; no measured point ever lands there. 0 = off.
+  int heightmap_min_seen_frames = 0;
   FusionTrackingConfig tracking;
 
   void visitFields(ConfigVisitor& v);

@@ -27,6 +27,9 @@ struct HeightmapExtractionOptions {
   /// A + to - crossing whose SDF values differ by more than this is an occlusion shadow's edge,
   /// not a surface (FusionConfig::heightmap_max_crossing_step_voxels); 0 = every crossing counts.
   double max_crossing_step_m = 0.0;
+  /// Columns on which fewer frames put a measured point stay unknown
+  /// (FusionConfig::heightmap_min_seen_frames); 0 = every column counts.
+  int min_seen_frames = 0;
   /// Output grid in the humanoid frame; default: the window's footprint mapped into H:W.
   std::optional<GridGeometry> geometry;
 

@@ -110,6 +110,19 @@ class TsdfVolume {
   float blockMinSdf(const Eigen::Vector3i& g) const {
     return containsVoxel(g) ? block_min_sdf_[storageBlockInWindow(g.x() >> 3, g.y() >> 3, g.z() >> 3)] : INFINITY;
   }
+  /// Frames whose measured points fell on column (gx, gy) of the global lattice (each point marks
+  /// its column and, for a pixel footprint wider than a voxel on level ground, up to 2 columns
+  /// around it); 0 outside the window. Kept per column of the window and cleared with the columns
+  /// that leave it. A column in an occlusion shadow gets distances from the band behind the rim
+  /// that hides it, but never a measured point (FusionConfig::heightmap_min_seen_frames).
+  /// Only counted when config().heightmap_min_seen_frames > 0 (it costs a pass over the pixels).
+  bool countsSeenColumns() const { return config_.heightmap_min_seen_frames > 0; }
+  std::uint32_t columnSeenFrames(int gx, int gy) const {
+    const Eigen::Vector3i n = dims();
+    const int rx = gx - origin_block_.x() * kBlock, ry = gy - origin_block_.y() * kBlock;
+    if (rx < 0 || ry < 0 || rx >= n.x() || ry >= n.y()) return 0;
+    return column_seen_[columnSlot(gx, gy)];
+  }
   /// Number of voxels with weight > 0 (test/diagnostic; walks the whole window).
   std::int64_t countObserved() const;
 
@@ -158,6 +171,11 @@ class TsdfVolume {
 
  private:
   void clearStorageBlock(int storage_block);
+  /// Counts this frame once on every column its measured points fall on (columnSeenFrames).
+  void markSeenColumns(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera, float dmin, float dmax);
+  std::size_t columnSlot(int gx, int gy) const {
+    return std::size_t(floorModPos(gy, blocks_.y() * kBlock)) * std::size_t(blocks_.x() * kBlock) + std::size_t(floorModPos(gx, blocks_.x() * kBlock));
+  }
   void updateOccupancySummary();
   /// Marks (into `list`) the blocks the segment a -> b (block units) passes through; safe to
   /// call from several workers at once (the stamps are claimed atomically).
@@ -187,6 +205,9 @@ class TsdfVolume {
   std::vector<float> block_min_sdf_;  ///< per storage block, +inf when empty
   std::vector<std::uint32_t> block_stamp_;
   std::uint32_t stamp_ = 0;
+  std::vector<std::uint32_t> column_seen_;   ///< per window column (ring slot): frames with a point on it
+  std::vector<std::uint32_t> column_stamp_;  ///< per window column: the last frame that counted
+  std::uint32_t seen_frame_ = 0;
   std::vector<int> active_;  ///< storage blocks touched by the current frame (capacity = all)
   /// Per-frame summary of the depth image in kTilePx x kTilePx tiles: farthest valid depth
   /// (-inf when none), for the block-level carving test.
