@@ -62,7 +62,11 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/footfall/configs
 add_subdirectory(apps/footfall)
 
 if(FOOTFALL_BUILD_TESTS)
-  add_subdirectory(apps/report_probe)
+  # The sanitizer build runs the fast tests only (make asan): the browser probe and the slow
+  # test folders are not built there.
+  if(NOT FOOTFALL_SANITIZE)
+    add_subdirectory(apps/report_probe)
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()

@@ -23,7 +23,13 @@ endfunction()
 
 file(GLOB test_folders LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(folder IN LISTS test_folders)
-  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${folder}" AND NOT folder STREQUAL "common")
-    footfall_add_test_folder(${folder})
+  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${folder}" OR folder STREQUAL "common")
+    continue()
   endif()
+  # Under the sanitizers only the fast tests run (ctest -LE "browser|slow"): building the others
+  # would cost minutes of instrumented compilation for nothing.
+  if(FOOTFALL_SANITIZE AND (folder STREQUAL "browser" OR folder MATCHES "_slow$"))
+    continue()
+  endif()
+  footfall_add_test_folder(${folder})
 endforeach()
