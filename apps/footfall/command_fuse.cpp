@@ -205,11 +205,13 @@ Json errorJson(const std::vector<double>& errors, std::size_t covered, std::size
 }
 
 /// Errors of `map` (any grid, looked up at the truth cell centres) on the cells with `label`;
-/// `visible` (may be empty = every labelled cell) is the coverage denominator.
+/// `visible` (may be empty = every labelled cell) is the coverage denominator; cells with an
+/// error outside it are counted apart (cells_not_visible, not_visible_squared_error_share).
 Json labelledErrors(const Heightmap& map, const CourseTruth& truth, CellLabel label, const std::vector<std::uint8_t>& visible) {
   const GridGeometry& g = truth.height.geometry;
   std::vector<double> err;
-  std::size_t covered = 0, n_visible = 0;
+  std::size_t covered = 0, n_visible = 0, hidden = 0;
+  double sq = 0, sq_hidden = 0;
   for (int r = 0; r < g.rows; ++r)
     for (int c = 0; c < g.cols; ++c) {
       const std::size_t i = std::size_t(r) * g.cols + c;
@@ -219,10 +221,21 @@ Json labelledErrors(const Heightmap& map, const CourseTruth& truth, CellLabel la
       const Eigen::Vector2d xy = g.cellCenter(r, c);
       const auto h = map.heightAt(xy.x(), xy.y());
       if (!h) continue;
-      err.push_back(*h - truth.height.height(r, c));
+      const double e = *h - truth.height.height(r, c);
+      err.push_back(e);
       covered += vis;
+      sq += e * e;
+      if (!vis) {
+        ++hidden;
+        sq_hidden += e * e;
+      }
     }
-  return errorJson(err, covered, n_visible);
+  Json j = errorJson(err, covered, n_visible);
+  // Heights the map gives to cells no frame saw well enough (occlusion shadows, the far edge of
+  // the view), and their part of the error.
+  j["cells_not_visible"] = hidden;
+  j["not_visible_squared_error_share"] = sq > 0 ? sq_hidden / sq : 0.0;
+  return j;
 }
 
 /// ATE of `poses` against `ref` (same length): RMSE with the first pose shared, and after a

@@ -75,6 +75,12 @@ TEST(FuseStereo, WritesOutputsAndErrorsAgainstTheCourse) {
   EXPECT_LT(std::abs(floor["mean"].get<double>()), 0.06);
   EXPECT_LT(floor["rmse"].get<double>(), 0.2);
   EXPECT_GT(floor["coverage"].get<double>(), 0.4);
+  // Every cell with an error is either one of the visible ones it covers or counted apart.
+  const double covered = floor["coverage"].get<double>() * floor["cells_visible"].get<double>();
+  EXPECT_NEAR(covered + floor["cells_not_visible"].get<double>(), floor["cells"].get<double>(), 0.5);
+  const double hidden_share = floor["not_visible_squared_error_share"].get<double>();
+  EXPECT_GE(hidden_share, 0.0);
+  EXPECT_LE(hidden_share, 1.0);
   for (const char* k : {"height_error_m", "lidar_height_error_m", "raw_stereo_height_error_m", "legs", "cells_off_2cm"})
     EXPECT_TRUE(m.contains(k)) << k;
   EXPECT_GT(m["lidar_height_error_m"]["cells"].get<int>(), 0);
