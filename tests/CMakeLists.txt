@@ -18,7 +18,13 @@ function(footfall_add_test_folder folder)
     FOOTFALL_CLI_PATH="$<TARGET_FILE:footfall_cli>")
   footfall_set_warnings(test_${folder})
   add_dependencies(test_${folder} footfall_cli)
-  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${folder}." PROPERTIES LABELS ${folder})
+  # The slow folders' tests take minutes each: a high COST makes ctest -j start them first even
+  # on a fresh build tree (no timing history), so that none of them is left to run alone at the end.
+  set(properties LABELS ${folder})
+  if(folder MATCHES "_slow$")
+    list(APPEND properties COST 1000)
+  endif()
+  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${folder}." PROPERTIES ${properties})
 endfunction()
 
 file(GLOB test_folders LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
