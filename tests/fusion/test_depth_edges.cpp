@@ -130,6 +130,11 @@ TEST(DepthEdges, OutOfRangeKeysAreConfigErrorsNamingTheKey) {
   c.heightmap_max_crossing_step_voxels = 0.0;  // off
   EXPECT_NO_THROW(c.validate());
   c = FusionConfig{};
+  c.heightmap_min_seen_frames = -1;
+  expectConfigError(c, "heightmap_min_seen_frames");
+  c.heightmap_min_seen_frames = 3;
+  EXPECT_NO_THROW(c.validate());
+  c = FusionConfig{};
   c.stereo_edge_span_px = 33;
   expectConfigError(c, "stereo_edge_span_px");
   c = FusionConfig{};
