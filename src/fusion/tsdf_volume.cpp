@@ -20,29 +20,32 @@ inline int floorToInt(double x) {
   return i - (x < static_cast<double>(i));
 }
 
-/// Depth at sub-pixel (u, v): bilinear when the four neighbours are valid and agree within
-/// `spread` (so discontinuities are never blended), else the nearest pixel. NaN if invalid.
-float lookupDepth(const ImageView<float>& depth, float u, float v, float dmin, float dmax, float spread) {
-  const int iu = static_cast<int>(std::floor(u)), iv = static_cast<int>(std::floor(v));
-  if (iu >= 0 && iv >= 0 && iu + 1 < depth.width && iv + 1 < depth.height) {
-    const float* r0 = depth.row(iv);
-    const float* r1 = depth.row(iv + 1);
-    const float d00 = r0[iu], d10 = r0[iu + 1], d01 = r1[iu], d11 = r1[iu + 1];
-    if (validDepth(d00, dmin, dmax) && validDepth(d10, dmin, dmax) && validDepth(d01, dmin, dmax) &&
-        validDepth(d11, dmin, dmax)) {
-      const float lo = std::min(std::min(d00, d10), std::min(d01, d11));
-      const float hi = std::max(std::max(d00, d10), std::max(d01, d11));
-      if (hi - lo <= spread) {
-        const float fu = u - iu, fv = v - iv;
-        return (1 - fv) * ((1 - fu) * d00 + fu * d10) + fv * ((1 - fu) * d01 + fu * d11);
-      }
+inline int floorToInt(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+
+/// Depth at sub-pixel (u, v) from the frame's pixel table (depth NaN where invalid): bilinear
+/// when the four neighbours are valid and agree within `spread` (so discontinuities are never
+/// blended), else the nearest pixel. NaN if invalid.
+float lookupDepth(const TsdfVolume::PixelBand* px, int width, int height, float u, float v, float spread) {
+  const int iu = floorToInt(u), iv = floorToInt(v);
+  if (iu >= 0 && iv >= 0 && iu + 1 < width && iv + 1 < height) {
+    const TsdfVolume::PixelBand* r0 = px + std::size_t(iv) * width + iu;
+    const TsdfVolume::PixelBand* r1 = r0 + width;
+    const float d00 = r0[0].depth_m, d10 = r0[1].depth_m, d01 = r1[0].depth_m, d11 = r1[1].depth_m;
+    const float lo = std::min(std::min(d00, d10), std::min(d01, d11));
+    const float hi = std::max(std::max(d00, d10), std::max(d01, d11));
+    // NaN-safe: a NaN neighbour makes one of the comparisons false.
+    if (d00 == d00 && d10 == d10 && d01 == d01 && d11 == d11 && hi - lo <= spread) {
+      const float fu = u - iu, fv = v - iv;
+      return (1 - fv) * ((1 - fu) * d00 + fu * d10) + fv * ((1 - fu) * d01 + fu * d11);
     }
   }
   // Nearest pixel, rounded as integrate() rounds it (u, v > -0.5 there).
   const int nu = static_cast<int>(u + 0.5f), nv = static_cast<int>(v + 0.5f);
-  if (nu < 0 || nv < 0 || nu >= depth.width || nv >= depth.height) return NAN;
-  const float d = depth(nu, nv);
-  return validDepth(d, dmin, dmax) ? d : NAN;
+  if (nu < 0 || nv < 0 || nu >= width || nv >= height) return NAN;
+  return px[std::size_t(nv) * width + nu].depth_m;
 }
 
 }  // namespace
@@ -449,16 +452,39 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   stats.active_blocks = static_cast<int>(active_.size());
 
   // 2. Voxel-centric projective update of the marked blocks, blocks handed out dynamically.
+  //    First the per-pixel table (depth, band, weight, rim limit), in parallel row bands.
+  const float sref2 = static_cast<float>(config_.weight_reference_sigma_m * config_.weight_reference_sigma_m);
+  const float max_w = static_cast<float>(config_.max_weight);
+  pixels_.resize(std::size_t(cam.width) * cam.height);
+  {
+    std::atomic<int> next_px_row{0};
+    auto fill = [&](int) {
+      for (;;) {
+        const int v = next_px_row.fetch_add(1, std::memory_order_relaxed);
+        if (v >= cam.height) break;
+        const float* drow = frame.depth_m.row(v);
+        const float* srow = has_sigma ? frame.sigma_m.row(v) : nullptr;
+        PixelBand* out = pixels_.data() + std::size_t(v) * cam.width;
+        for (int u = 0; u < cam.width; ++u) {
+          float sigma = srow ? srow[u] : default_sigma;
+          if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
+          out[u].depth_m = validDepth(drow[u], dmin, dmax) ? drow[u] : NAN;
+          out[u].band_m = std::max(trunc, sigma_scale * sigma);
+          out[u].weight = std::clamp(sref2 / (sigma * sigma), 1.0f / Voxel::kWeightScale, max_w);
+          out[u].behind_limit_m = behind_limit ? behind_limit[std::size_t(v) * cam.width + u] : INFINITY;
+        }
+      }
+    };
+    pool_->forEachWorker(fill);
+  }
   const Eigen::Isometry3f T_cw = T_world_camera.inverse().cast<float>();
   const Eigen::Matrix3f Rcw = T_cw.linear();
   const Eigen::Vector3f tcw = T_cw.translation();
   const float fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
   const float vs = static_cast<float>(voxel_size_);
-  const float sref2 = static_cast<float>(config_.weight_reference_sigma_m * config_.weight_reference_sigma_m);
-  const float max_w = static_cast<float>(config_.max_weight);
   const float u_hi = cam.width - 0.5f, v_hi = cam.height - 0.5f;
-  const float* depth_data = frame.depth_m.data;
-  const std::ptrdiff_t depth_stride = frame.depth_m.rowStride();
+  const PixelBand* pixels = pixels_.data();
+  const int width = cam.width, height = cam.height;
   std::atomic<int> next{0};
   std::fill(worker_updates_.begin(), worker_updates_.end(), 0);
   std::fill(worker_carved_.begin(), worker_carved_.end(), 0);
@@ -471,6 +497,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       const Eigen::Vector3i gb = globalBlockOfStorage(s);
       Voxel* block = voxels_.data() + std::size_t(s) * kBlockVoxels;
       bool any = block_has_data_[s] != 0;
+      const std::int64_t updated_before = updated;
       const Eigen::Vector3f dx = Rcw.col(0) * vs;
       for (int lz = 0; lz < kBlock; ++lz)
         for (int ly = 0; ly < kBlock; ++ly) {
@@ -485,32 +512,37 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
             if (!(u > -0.5f && v > -0.5f && u < u_hi && v < v_hi)) continue;
             const int nu = static_cast<int>(u + 0.5f), nv = static_cast<int>(v + 0.5f);
             // The nearest pixel decides most voxels without the bilinear lookup: the lookup
-            // returns NaN when it is invalid, and otherwise a depth within `band` of it, so a
-            // voxel more than 2 bands behind it is occluded and one more than 2 bands in front
-            // of it is free space (sdf = (d - z) * lambda with lambda >= 1).
-            const float d0 = depth_data[nv * depth_stride + nu];
-            if (!validDepth(d0, dmin, dmax)) continue;
-            float sigma = has_sigma ? frame.sigma_m(nu, nv) : default_sigma;
-            if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
-            const float band = std::max(trunc, sigma_scale * sigma);
+            // returns a depth within `band` of it (it is the nearest pixel itself when it cannot
+            // blend), so a voxel more than 2 bands behind it is occluded and one more than
+            // 2 bands in front of it is free space, sdf = (d - z) * lambda > band with lambda >= 1.
+            const PixelBand& pb = pixels[std::size_t(nv) * width + nu];
+            const float d0 = pb.depth_m;
+            if (!(d0 == d0)) continue;
+            const float band = pb.band_m;
             const float dz0 = d0 - pc.z();
             if (dz0 < -2 * band) continue;
             Voxel& vox = row[lx];
-            if (dz0 > 2 * band && (!carve || vox.weight_q == 0)) continue;
-            const float d = lookupDepth(frame.depth_m, u, v, dmin, dmax, band);
-            if (!(d == d)) continue;
-            const float lambda = std::sqrt(1.0f + xn * xn + yn * yn);
-            float sdf = (d - pc.z()) * lambda;
-            if (sdf < -band) continue;  // occluded: behind the band
-            if (behind_limit && sdf < -behind_limit[nv * cam.width + nu]) continue;  // past a rim: the shadow
-            if (sdf > band) {
+            float sdf;
+            if (dz0 > 2 * band) {
               if (!carve || vox.weight_q == 0) continue;
               sdf = band;  // free space in front of the surface: erase what has moved away
               ++carved;
-            } else if (vox.observations < 65535) {
-              ++vox.observations;
+            } else {
+              const float d = lookupDepth(pixels, width, height, u, v, band);
+              if (!(d == d)) continue;
+              const float lambda = std::sqrt(1.0f + xn * xn + yn * yn);
+              sdf = (d - pc.z()) * lambda;
+              if (sdf < -band) continue;  // occluded: behind the band
+              if (sdf < -pb.behind_limit_m) continue;  // past a rim: the shadow
+              if (sdf > band) {
+                if (!carve || vox.weight_q == 0) continue;
+                sdf = band;
+                ++carved;
+              } else if (vox.observations < 65535) {
+                ++vox.observations;
+              }
             }
-            const float w = std::clamp(sref2 / (sigma * sigma), 1.0f / Voxel::kWeightScale, max_w);
+            const float w = pb.weight;
             const float W = vox.weight();
             vox.sdf_m = (W * vox.sdf_m + w * sdf) / (W + w);
             vox.weight_q = static_cast<std::uint16_t>(std::min(W + w, max_w) * Voxel::kWeightScale + 0.5f);
@@ -518,6 +550,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
             ++updated;
           }
         }
+      if (updated == updated_before) continue;  // nothing changed: the block's summary holds
       block_has_data_[s] = any ? 1 : 0;
       float min_sdf = INFINITY;
       if (any)

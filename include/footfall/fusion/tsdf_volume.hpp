@@ -43,6 +43,17 @@ class TsdfVolume {
   static constexpr int kBlock = 8;
   static constexpr int kBlockVoxels = kBlock * kBlock * kBlock;
 
+  /// What integration needs of one pixel, gathered once per frame so that a voxel reads one
+  /// 16-byte record instead of three images: depth (NaN where invalid or out of range), the
+  /// truncation band and the weight from the pixel's sigma, and how far behind the surface the
+  /// band may reach (fusion.rim_behind_factor; +inf when off).
+  struct PixelBand {
+    float depth_m;
+    float band_m;
+    float weight;
+    float behind_limit_m;
+  };
+
   /// Allocates the window (all voxels empty) with its min corner at the lattice origin.
   explicit TsdfVolume(const FusionConfig& config);
   TsdfVolume(const TsdfVolume&) = delete;
@@ -214,6 +225,7 @@ class TsdfVolume {
   static constexpr int kTilePx = 16;
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<float> tile_max_depth_;
+  std::vector<PixelBand> pixels_;  ///< per pixel of the current frame (integrate)
   std::vector<float> behind_limit_;  ///< per pixel of the current frame: band behind the surface at most (rim_behind_factor)
   std::vector<float> rim_distance_px_;  ///< scratch of rimBehindLimits (kept: no per-frame allocation)
   Eigen::Vector3i super_dims_;
