@@ -106,8 +106,7 @@ void normalize(std::vector<float>& t) {
 
 TextureTile makeTile(const std::string& texture) {
   TextureTile tile;
-  tile.texels_.assign(static_cast<std::size_t>(N) * N, 0.0f);
-  auto& t = tile.texels_;
+  std::vector<float> t(static_cast<std::size_t>(N) * N, 0.0f);
   const int units = static_cast<int>(N / TextureTile::kTexelsPerUnit);  // 64 units per tile
   if (texture == "concrete") {
     // Aggregate-like fBm from 4 units down to 1/8 unit, plus small dark pores.
@@ -134,11 +133,18 @@ TextureTile makeTile(const std::string& texture) {
     addCells(t, units, 1.0f, 41);
     addValueNoise(t, units * 8, 0.35f, 42);
   } else if (texture == "plain") {
-    return tile;
+    return tile;  // no texels: sample() gives 0
   } else {
     fail(ErrorCategory::Input, "unknown texture '{}'", texture);
   }
   normalize(t);
+  // Row-major while generating, blocked for sampling.
+  std::vector<float> blocked(t.size() + 16);
+  const std::size_t misalign = (reinterpret_cast<std::uintptr_t>(blocked.data()) / sizeof(float)) % 16;
+  tile.offset_ = misalign ? 16 - misalign : 0;
+  tile.texels_ = std::move(blocked);
+  for (int y = 0; y < N; ++y)
+    for (int x = 0; x < N; ++x) tile.texels_[tile.texelIndex(x, y)] = t[static_cast<std::size_t>(y) * N + x];
   return tile;
 }
 
@@ -159,8 +165,8 @@ float TextureTile::sample(double u_units, double v_units) const {
   const auto iu = static_cast<std::int64_t>(flu), iv = static_cast<std::int64_t>(flv);
   const int x0 = static_cast<int>(iu & (N - 1)), y0 = static_cast<int>(iv & (N - 1));
   const int x1 = (x0 + 1) & (N - 1), y1 = (y0 + 1) & (N - 1);
-  const float a = texels_[static_cast<std::size_t>(y0) * N + x0], b = texels_[static_cast<std::size_t>(y0) * N + x1];
-  const float c = texels_[static_cast<std::size_t>(y1) * N + x0], d = texels_[static_cast<std::size_t>(y1) * N + x1];
+  const float a = texels_[texelIndex(x0, y0)], b = texels_[texelIndex(x1, y0)];
+  const float c = texels_[texelIndex(x0, y1)], d = texels_[texelIndex(x1, y1)];
   const float top = a + (b - a) * tu, bottom = c + (d - c) * tu;
   return top + (bottom - top) * tv;
 }

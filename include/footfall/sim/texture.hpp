@@ -20,7 +20,14 @@ class TextureTile {
   float sample(double u_units, double v_units) const;
 
  private:
+  /// Texels in 4 x 4 blocks of one 64-byte cache line each (blocks row-major over the tile),
+  /// so that a bilinear fetch usually reads one line and neighbouring pixels, which walk the
+  /// tile diagonally, share lines.
   std::vector<float> texels_;
+  std::size_t offset_ = 0;  ///< first texel of texels_ on a 64-byte boundary
+  std::size_t texelIndex(int x, int y) const {
+    return offset_ + ((std::size_t(y >> 2) * (kSize >> 2) + std::size_t(x >> 2)) << 4) + std::size_t((y & 3) << 2) + std::size_t(x & 3);
+  }
   friend TextureTile makeTile(const std::string& texture);
 };
 
