@@ -227,6 +227,7 @@ SimWalkOutcome runSimWalk(const sim::Course& course, const SimWalkOptions& optio
     e.index = static_cast<int>(i);
     e.time_s = s.touchdown_time_s;
     e.step = s.landed;
+    e.commanded = s.target;
     e.plan_index = last_accepted;
     e.safety.supported_fraction = s.supported_fraction;
     e.safety.height_error_m = s.height_error_m;

@@ -284,13 +284,15 @@ Json footstepsToJson(const std::vector<ExecutedStep>& steps) {
     j["index"] = s.index;
     j["time_s"] = s.time_s;
     j["plan_index"] = s.plan_index;
+    if (s.commanded) j["commanded"] = footstepToJson(*s.commanded);
     j["safety"] = {{"supported_fraction", s.safety.supported_fraction},
                    {"height_error_m", s.safety.height_error_m},
                    {"normal_error_deg", s.safety.normal_error_deg},
                    {"safe", s.safety.safe}};
     list.push_back(std::move(j));
   }
-  return {{"format", kFootstepsFormat}, {"version", kVersion}, {"frame", "humanoid"}, {"steps", list}};
+  // The steps are where the feet landed (world); each one's "commanded" is in the humanoid frame.
+  return {{"format", kFootstepsFormat}, {"version", kVersion}, {"frame", "world"}, {"steps", list}};
 }
 
 std::vector<ExecutedStep> footstepsFromJson(const Json& j, const std::string& source) {
@@ -308,6 +310,8 @@ std::vector<ExecutedStep> footstepsFromJson(const Json& j, const std::string& so
     s.index = static_cast<int>(integerOr(list[i], "index", static_cast<long long>(i), where));
     s.time_s = numberOr(list[i], "time_s", 0.0, where);
     s.plan_index = static_cast<int>(integerOr(list[i], "plan_index", -1, where));
+    if (list[i].contains("commanded") && !list[i]["commanded"].is_null())
+      s.commanded = footstepFromJson(list[i]["commanded"], where + ".commanded");
     if (list[i].contains("safety")) {
       const Json& safety = list[i]["safety"];
       const std::string sw = where + ".safety";

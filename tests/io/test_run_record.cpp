@@ -96,6 +96,8 @@ TEST(RunRecord, RoundTripKeepsEveryPart) {
   EXPECT_DOUBLE_EQ(back.steps[5].safety.supported_fraction, 0.82);
   EXPECT_DOUBLE_EQ(back.steps[5].safety.height_error_m, 0.031);
   expectStepEq(back.steps[7].step, rec.steps[7].step);
+  ASSERT_TRUE(back.steps[7].commanded.has_value());
+  expectStepEq(*back.steps[7].commanded, *rec.steps[7].commanded);
 
   ASSERT_EQ(back.trajectory.size(), rec.trajectory.size());
   EXPECT_NEAR(back.trajectory[10].time_s, 2.5, 1e-9);
@@ -191,6 +193,10 @@ TEST(RunRecord, MetricsAndFootstepsErrorsNameTheField) {
     {"side": "left", "position": [0, 0, 0], "yaw_rad": 0, "safety": {"supported_fraction": 1.5}}]})");
   msg = errorOf([&] { io::readFootsteps(dir / "f2.json"); });
   EXPECT_NE(msg.find("supported_fraction"), std::string::npos) << msg;
+  writeText(dir / "f3.json", R"({"format": "footfall-footsteps", "version": 1, "steps": [
+    {"side": "left", "position": [0, 0, 0], "yaw_rad": 0, "commanded": {"side": "left", "position": [0, "x", 0], "yaw_rad": 0}}]})");
+  msg = errorOf([&] { io::readFootsteps(dir / "f3.json"); });
+  EXPECT_NE(msg.find("steps[0].commanded.position"), std::string::npos) << msg;
   msg = errorOf([&] { io::readRunRecord(dir / "missing"); });
   EXPECT_NE(msg.find("does not exist"), std::string::npos) << msg;
   std::filesystem::remove(dir / "metrics.json");

@@ -106,6 +106,9 @@ inline io::RunRecord syntheticRun(double resolution_m = 0.02) {
       const double x = b.x0 + (b.x1 - b.x0) * (k == 0 ? 0.35 : 0.65);
       s.step.position = Eigen::Vector3d(x, s.step.side == Side::Left ? 0.13 : -0.13, b.z);
       s.step.region_id = static_cast<int>(i);
+      // As commanded in the (drifted) humanoid frame: 1 cm off the landing.
+      s.commanded = s.step;
+      s.commanded->position.x() += 0.01;
       s.plan_index = index < 2 ? -1 : std::min(2, (index - 2) / 3);
       s.safety.supported_fraction = 1.0;
       s.safety.height_error_m = 0.004;

@@ -105,7 +105,10 @@ struct StepSafety {
 struct ExecutedStep {
   int index = 0;
   double time_s = 0.0;   ///< touchdown time
-  Footstep step;         ///< where the foot was placed
+  Footstep step;         ///< where the foot landed, in the world (the true face's normal)
+  /// The step as planned and commanded, in the humanoid frame (the state estimate's, which
+  /// drifts from the world): what the safety check compares with the truth under `step`.
+  std::optional<Footstep> commanded;
   int plan_index = -1;   ///< replanning that produced it (-1: initial stance)
   StepSafety safety;
 };
