@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cmath>
 
+#include "floor_to_int.hpp"
+
 namespace footfall::fusion {
 
 RaycastOptions RaycastOptions::fromConfig(const FusionConfig& config) {
@@ -46,13 +48,6 @@ bool clipToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::
     t1 = std::min(t1, tb);
   }
   return t0 <= t1;
-}
-
-/// floor() for floats well inside the int range, without the library call that baseline x86-64
-/// (no SSE4.1 round instruction) makes of std::floor.
-inline int floorToInt(float x) {
-  const int i = static_cast<int>(x);
-  return i - (x < static_cast<float>(i));
 }
 
 /// Window-relative view of the volume for the ray marcher: positions are metres from the

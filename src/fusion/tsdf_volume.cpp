@@ -6,24 +6,13 @@
 
 #include "footfall/core/error.hpp"
 #include "footfall/fusion/rim_limit.hpp"
+#include "floor_to_int.hpp"
 
 namespace footfall::fusion {
 
 namespace {
 
 bool validDepth(float d, float dmin, float dmax) { return d >= dmin && d <= dmax; }  // false for NaN
-
-/// floor() of a double well inside the int range, inline (baseline x86-64 has no round
-/// instruction, so std::floor is a library call).
-inline int floorToInt(double x) {
-  const int i = static_cast<int>(x);
-  return i - (x < static_cast<double>(i));
-}
-
-inline int floorToInt(float x) {
-  const int i = static_cast<int>(x);
-  return i - (x < static_cast<float>(i));
-}
 
 /// Depth at sub-pixel (u, v) from the frame's pixel table (depth NaN where invalid): bilinear
 /// when the four neighbours are valid and agree within `spread` (so discontinuities are never
