@@ -71,28 +71,92 @@ struct MarchGrid {
   }
   bool usable(const Voxel& v) const { return TsdfVolume::usable(v, min_q, min_obs); }
 
+  /// Pointers to the (up to 2 x 2 x 2) blocks holding window-relative voxels [x0, x0 + n) per
+  /// axis (n <= 9, so a span crosses at most one block boundary), and the voxel of that span at
+  /// offsets (i, j, k): one block lookup per block touched instead of one per voxel.
+  struct Span {
+    const Voxel* base[2][2][2];
+    int x0, y0, z0, bx0, by0, bz0;
+    const Voxel& at(int i, int j, int k) const {
+      const int x = x0 + i, y = y0 + j, z = z0 + k;
+      return base[(z >> 3) - bz0][(y >> 3) - by0][(x >> 3) - bx0][((z & 7) * TsdfVolume::kBlock + (y & 7)) * TsdfVolume::kBlock + (x & 7)];
+    }
+  };
+  void spanBlocks(int x0, int y0, int z0, int n, Span& sp) const {
+    sp.x0 = x0, sp.y0 = y0, sp.z0 = z0;
+    sp.bx0 = x0 >> 3, sp.by0 = y0 >> 3, sp.bz0 = z0 >> 3;
+    const int nbx = ((x0 + n - 1) >> 3) - sp.bx0, nby = ((y0 + n - 1) >> 3) - sp.by0, nbz = ((z0 + n - 1) >> 3) - sp.bz0;
+    for (int bz = 0; bz <= nbz; ++bz)
+      for (int by = 0; by <= nby; ++by)
+        for (int bx = 0; bx <= nbx; ++bx)
+          sp.base[bz][by][bx] = vol.blockData(vol.storageBlockInWindow(ob.x() + sp.bx0 + bx, ob.y() + sp.by0 + by, ob.z() + sp.bz0 + bz));
+  }
+
+  /// Trilinear blend of the eight corner SDFs c[k] (k = x + 2 y + 4 z) at fractions (tx, ty, tz).
+  static float blend(const float* c, float tx, float ty, float tz) {
+    const float x00 = c[0] + tx * (c[1] - c[0]), x10 = c[2] + tx * (c[3] - c[2]);
+    const float x01 = c[4] + tx * (c[5] - c[4]), x11 = c[6] + tx * (c[7] - c[6]);
+    const float y0 = x00 + ty * (x10 - x00), y1 = x01 + ty * (x11 - x01);
+    return y0 + tz * (y1 - y0);
+  }
+
   /// Trilinear SDF at window-relative p; false if a neighbour is outside or fails the gates
   /// (same gates as TsdfVolume::sampleTrilinear).
   bool sample(float px, float py, float pz, float& sdf) const {
     const float gx = px * inv_vs - 0.5f, gy = py * inv_vs - 0.5f, gz = pz * inv_vs - 0.5f;
     const int ix = floorToInt(gx), iy = floorToInt(gy), iz = floorToInt(gz);
     if (ix < 0 || iy < 0 || iz < 0 || ix + 1 >= nvx || iy + 1 >= nvy || iz + 1 >= nvz) return false;
-    const Voxel* c[8];
+    float c[8];
     if ((ix & 7) < 7 && (iy & 7) < 7 && (iz & 7) < 7) {  // all eight in one block (7/8 per axis)
       const Voxel* b = voxelRel(ix, iy, iz);
       constexpr int kB = TsdfVolume::kBlock;
-      c[0] = b, c[1] = b + 1, c[2] = b + kB, c[3] = b + kB + 1;
-      c[4] = b + kB * kB, c[5] = c[4] + 1, c[6] = c[4] + kB, c[7] = c[6] + 1;
+      const Voxel* v[8] = {b, b + 1, b + kB, b + kB + 1, b + kB * kB, b + kB * kB + 1, b + kB * kB + kB, b + kB * kB + kB + 1};
+      for (int k = 0; k < 8; ++k) {
+        if (!usable(*v[k])) return false;
+        c[k] = v[k]->sdf_m;
+      }
     } else {
-      for (int k = 0; k < 8; ++k) c[k] = voxelRel(ix + (k & 1), iy + ((k >> 1) & 1), iz + ((k >> 2) & 1));
+      Span sp;
+      spanBlocks(ix, iy, iz, 2, sp);
+      for (int k = 0; k < 8; ++k) {
+        const Voxel& v = sp.at(k & 1, (k >> 1) & 1, k >> 2);
+        if (!usable(v)) return false;
+        c[k] = v.sdf_m;
+      }
     }
-    for (int k = 0; k < 8; ++k)
-      if (!usable(*c[k])) return false;
+    sdf = blend(c, gx - ix, gy - iy, gz - iz);
+    return true;
+  }
+
+  /// Central differences of the trilinear SDF one voxel either side of p along each axis (the
+  /// six samples share their fractions and 32 voxels, gathered once); false if any of those
+  /// voxels is outside or fails the gates, as one of the six sample() calls would.
+  bool gradient(float px, float py, float pz, Eigen::Vector3f& grad) const {
+    const float gx = px * inv_vs - 0.5f, gy = py * inv_vs - 0.5f, gz = pz * inv_vs - 0.5f;
+    const int ix = floorToInt(gx), iy = floorToInt(gy), iz = floorToInt(gz);
+    if (ix < 1 || iy < 1 || iz < 1 || ix + 2 >= nvx || iy + 2 >= nvy || iz + 2 >= nvz) return false;
+    Span sp;
+    spanBlocks(ix - 1, iy - 1, iz - 1, 4, sp);
+    // f[k][j][i]: voxel (ix - 1 + i, iy - 1 + j, iz - 1 + k); only the core 2 x 2 x 2 and the
+    // three axis arms are read.
+    float f[4][4][4];
+    auto take = [&](int i, int j, int k) {
+      const Voxel& v = sp.at(i, j, k);
+      f[k][j][i] = v.sdf_m;
+      return usable(v);
+    };
+    for (int a = 1; a <= 2; ++a)
+      for (int b = 1; b <= 2; ++b) {
+        if (!take(0, a, b) || !take(1, a, b) || !take(2, a, b) || !take(3, a, b)) return false;  // core and x arm
+        if (!take(a, 0, b) || !take(a, 3, b) || !take(a, b, 0) || !take(a, b, 3)) return false;  // y and z arms
+      }
     const float tx = gx - ix, ty = gy - iy, tz = gz - iz;
-    const float x00 = c[0]->sdf_m + tx * (c[1]->sdf_m - c[0]->sdf_m), x10 = c[2]->sdf_m + tx * (c[3]->sdf_m - c[2]->sdf_m);
-    const float x01 = c[4]->sdf_m + tx * (c[5]->sdf_m - c[4]->sdf_m), x11 = c[6]->sdf_m + tx * (c[7]->sdf_m - c[6]->sdf_m);
-    const float y0 = x00 + ty * (x10 - x00), y1 = x01 + ty * (x11 - x01);
-    sdf = y0 + tz * (y1 - y0);
+    auto shifted = [&](int dx, int dy, int dz) {
+      float c[8];
+      for (int k = 0; k < 8; ++k) c[k] = f[1 + dz + (k >> 2)][1 + dy + ((k >> 1) & 1)][1 + dx + (k & 1)];
+      return blend(c, tx, ty, tz);
+    };
+    grad = Eigen::Vector3f(shifted(1, 0, 0) - shifted(-1, 0, 0), shifted(0, 1, 0) - shifted(0, -1, 0), shifted(0, 0, 1) - shifted(0, 0, -1));
     return true;
   }
 };
@@ -219,14 +283,7 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
         const Eigen::Vector3f ph = o_rel + th * d;
         // Normal: central differences of the trilinear SDF (points into free space).
         Eigen::Vector3f grad;
-        for (int a = 0; a < 3; ++a) {
-          Eigen::Vector3f e = Eigen::Vector3f::Zero();
-          e[a] = vsf;
-          const Eigen::Vector3f pp = ph + e, pm = ph - e;
-          float sp, sm;
-          if (!grid.sample(pp.x(), pp.y(), pp.z(), sp) || !grid.sample(pm.x(), pm.y(), pm.z(), sm)) return;
-          grad[a] = sp - sm;
-        }
+        if (!grid.gradient(ph.x(), ph.y(), ph.z(), grad)) return;
         if (grad.norm() < 1e-9f) return;
         const Eigen::Vector3f n = grad.normalized();
         if (n.dot(d) >= 0) return;  // back face
