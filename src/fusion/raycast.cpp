@@ -71,25 +71,27 @@ struct MarchGrid {
   }
   bool usable(const Voxel& v) const { return TsdfVolume::usable(v, min_q, min_obs); }
 
-  /// Pointers to the (up to 2 x 2 x 2) blocks holding window-relative voxels [x0, x0 + n) per
-  /// axis (n <= 9, so a span crosses at most one block boundary), and the voxel of that span at
-  /// offsets (i, j, k): one block lookup per block touched instead of one per voxel.
+  /// Voxels of window-relative spans [x0, x0 + n) per axis (n <= 9, so a span crosses at most
+  /// one block boundary per axis): one block lookup per block touched, and per axis the block
+  /// (0 / 1) and the offset inside it of each of the n voxels, so that a voxel is one add away.
   struct Span {
     const Voxel* base[2][2][2];
-    int x0, y0, z0, bx0, by0, bz0;
-    const Voxel& at(int i, int j, int k) const {
-      const int x = x0 + i, y = y0 + j, z = z0 + k;
-      return base[(z >> 3) - bz0][(y >> 3) - by0][(x >> 3) - bx0][((z & 7) * TsdfVolume::kBlock + (y & 7)) * TsdfVolume::kBlock + (x & 7)];
-    }
+    std::uint8_t bx[9], by[9], bz[9];
+    std::uint16_t ox[9], oy[9], oz[9];
+    const Voxel& at(int i, int j, int k) const { return base[bz[k]][by[j]][bx[i]][oz[k] + oy[j] + ox[i]]; }
   };
   void spanBlocks(int x0, int y0, int z0, int n, Span& sp) const {
-    sp.x0 = x0, sp.y0 = y0, sp.z0 = z0;
-    sp.bx0 = x0 >> 3, sp.by0 = y0 >> 3, sp.bz0 = z0 >> 3;
-    const int nbx = ((x0 + n - 1) >> 3) - sp.bx0, nby = ((y0 + n - 1) >> 3) - sp.by0, nbz = ((z0 + n - 1) >> 3) - sp.bz0;
-    for (int bz = 0; bz <= nbz; ++bz)
-      for (int by = 0; by <= nby; ++by)
-        for (int bx = 0; bx <= nbx; ++bx)
-          sp.base[bz][by][bx] = vol.blockData(vol.storageBlockInWindow(ob.x() + sp.bx0 + bx, ob.y() + sp.by0 + by, ob.z() + sp.bz0 + bz));
+    constexpr int kB = TsdfVolume::kBlock;
+    const int bx0 = x0 >> 3, by0 = y0 >> 3, bz0 = z0 >> 3;
+    for (int i = 0; i < n; ++i) {
+      sp.bx[i] = static_cast<std::uint8_t>(((x0 + i) >> 3) - bx0), sp.ox[i] = static_cast<std::uint16_t>((x0 + i) & 7);
+      sp.by[i] = static_cast<std::uint8_t>(((y0 + i) >> 3) - by0), sp.oy[i] = static_cast<std::uint16_t>(((y0 + i) & 7) * kB);
+      sp.bz[i] = static_cast<std::uint8_t>(((z0 + i) >> 3) - bz0), sp.oz[i] = static_cast<std::uint16_t>(((z0 + i) & 7) * kB * kB);
+    }
+    for (int bz = 0; bz <= sp.bz[n - 1]; ++bz)
+      for (int by = 0; by <= sp.by[n - 1]; ++by)
+        for (int bx = 0; bx <= sp.bx[n - 1]; ++bx)
+          sp.base[bz][by][bx] = vol.blockData(vol.storageBlockInWindow(ob.x() + bx0 + bx, ob.y() + by0 + by, ob.z() + bz0 + bz));
   }
 
   /// Trilinear blend of the eight corner SDFs c[k] (k = x + 2 y + 4 z) at fractions (tx, ty, tz).
@@ -150,13 +152,17 @@ struct MarchGrid {
         if (!take(0, a, b) || !take(1, a, b) || !take(2, a, b) || !take(3, a, b)) return false;  // core and x arm
         if (!take(a, 0, b) || !take(a, 3, b) || !take(a, b, 0) || !take(a, b, 3)) return false;  // y and z arms
       }
+    // The trilinear blend is linear in its corners, so each difference of two shifted samples
+    // is one blend of the corners' differences.
+    float dx[8], dy[8], dz[8];
+    for (int k = 0; k < 8; ++k) {
+      const int i = 1 + (k & 1), j = 1 + ((k >> 1) & 1), l = 1 + (k >> 2);
+      dx[k] = f[l][j][i + 1] - f[l][j][i - 1];
+      dy[k] = f[l][j + 1][i] - f[l][j - 1][i];
+      dz[k] = f[l + 1][j][i] - f[l - 1][j][i];
+    }
     const float tx = gx - ix, ty = gy - iy, tz = gz - iz;
-    auto shifted = [&](int dx, int dy, int dz) {
-      float c[8];
-      for (int k = 0; k < 8; ++k) c[k] = f[1 + dz + (k >> 2)][1 + dy + ((k >> 1) & 1)][1 + dx + (k & 1)];
-      return blend(c, tx, ty, tz);
-    };
-    grad = Eigen::Vector3f(shifted(1, 0, 0) - shifted(-1, 0, 0), shifted(0, 1, 0) - shifted(0, -1, 0), shifted(0, 0, 1) - shifted(0, 0, -1));
+    grad = Eigen::Vector3f(blend(dx, tx, ty, tz), blend(dy, tx, ty, tz), blend(dz, tx, ty, tz));
     return true;
   }
 };
@@ -223,8 +229,8 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     float t = t_data0 > t0d ? static_cast<float>(t_data0) + 0.25f * vsf : t0;
     float prev_t = 0, prev_sdf = 0;
     bool prev_valid = false, prev_tri = false;
-    // Superblocks and blocks without data, and blocks holding free space only (no voxel with
-    // SDF <= 0), are crossed in one step. After free space the ray backs up two voxels before
+    // Superblocks and blocks without data, and superblocks and blocks holding free space only
+    // (no voxel with SDF <= 0), are crossed in one step. After free space the ray backs up two voxels before
     // the next block and walks on voxel by voxel, so a zero crossing on the block boundary is
     // not missed.
     bool after_free = false;
@@ -238,9 +244,12 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
         continue;
       }
       const Eigen::Vector3i rb(gx >> 3, gy >> 3, gz >> 3);
-      if (!volume.superblockHasData(rb.x() / kS, rb.y() / kS, rb.z() / kS)) {
+      const Eigen::Vector3i sb(rb.x() / kS, rb.y() / kS, rb.z() / kS);
+      const TsdfVolume::SuperblockState super = volume.superblockState(sb.x(), sb.y(), sb.z());
+      if (super == TsdfVolume::kSuperEmpty || (super == TsdfVolume::kSuperFree && t >= no_skip_until)) {
         prev_valid = false;
-        t = std::max(t, cellExit(o_rel, inv_d, Eigen::Vector3i(rb.x() / kS, rb.y() / kS, rb.z() / kS), super_len)) + 0.25f * vsf;
+        after_free = after_free || super == TsdfVolume::kSuperFree;
+        t = std::max(t, cellExit(o_rel, inv_d, sb, super_len)) + 0.25f * vsf;
         continue;
       }
       const int s = volume.storageBlockInWindow(grid.ob.x() + rb.x(), grid.ob.y() + rb.y(), grid.ob.z() + rb.z());

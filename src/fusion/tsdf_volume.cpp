@@ -55,7 +55,7 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   column_stamp_.assign(column_seen_.size(), 0u);
   active_.reserve(blockCount());
   for (int a = 0; a < 3; ++a) super_dims_[a] = (blocks_[a] + kSuper - 1) / kSuper;
-  super_has_data_.assign(std::size_t(super_dims_.prod()), 0);
+  super_state_.assign(std::size_t(super_dims_.prod()), kSuperEmpty);
   updateOccupancySummary();
   pool_ = std::make_unique<WorkerPool>(config_.threads);
   worker_updates_.assign(pool_->threads(), 0);
@@ -96,14 +96,16 @@ void TsdfVolume::clear() {
 }
 
 void TsdfVolume::updateOccupancySummary() {
-  std::fill(super_has_data_.begin(), super_has_data_.end(), 0);
+  std::fill(super_state_.begin(), super_state_.end(), kSuperEmpty);
   data_lo_ = blocks_;
   data_hi_ = Eigen::Vector3i::Constant(-1);
   for (int bz = 0; bz < blocks_.z(); ++bz)
     for (int by = 0; by < blocks_.y(); ++by)
       for (int bx = 0; bx < blocks_.x(); ++bx) {
-        if (!block_has_data_[storageBlockInWindow(origin_block_.x() + bx, origin_block_.y() + by, origin_block_.z() + bz)]) continue;
-        super_has_data_[(std::size_t(bz / kSuper) * super_dims_.y() + by / kSuper) * super_dims_.x() + bx / kSuper] = 1;
+        const int s = storageBlockInWindow(origin_block_.x() + bx, origin_block_.y() + by, origin_block_.z() + bz);
+        if (!block_has_data_[s]) continue;
+        std::uint8_t& state = super_state_[(std::size_t(bz / kSuper) * super_dims_.y() + by / kSuper) * super_dims_.x() + bx / kSuper];
+        state = std::max<std::uint8_t>(state, block_min_sdf_[s] > 0 ? kSuperFree : kSuperSurface);
         const Eigen::Vector3i b(bx, by, bz);
         data_lo_ = data_lo_.cwiseMin(b);
         data_hi_ = data_hi_.cwiseMax(b);

@@ -143,8 +143,12 @@ class TsdfVolume {
   static constexpr int kSuper = 4;
   Eigen::Vector3i superblocksPerAxis() const { return super_dims_; }
   /// Whether any block of window-relative superblock (sx, sy, sz) holds data (inside the window).
-  bool superblockHasData(int sx, int sy, int sz) const {
-    return super_has_data_[(std::size_t(sz) * super_dims_.y() + sy) * super_dims_.x() + sx] != 0;
+  bool superblockHasData(int sx, int sy, int sz) const { return superblockState(sx, sy, sz) != kSuperEmpty; }
+  /// What a ray may meet in window-relative superblock (sx, sy, sz): nothing, free space only
+  /// (every block with data has a positive minimum SDF), or possibly a surface.
+  enum SuperblockState : std::uint8_t { kSuperEmpty = 0, kSuperFree = 1, kSuperSurface = 2 };
+  SuperblockState superblockState(int sx, int sy, int sz) const {
+    return static_cast<SuperblockState>(super_state_[(std::size_t(sz) * super_dims_.y() + sy) * super_dims_.x() + sx]);
   }
   /// Window-relative block bounds [lo, hi] (inclusive) of all blocks with data; lo > hi when none.
   Eigen::Vector3i dataBlocksMin() const { return data_lo_; }
@@ -229,7 +233,7 @@ class TsdfVolume {
   std::vector<float> behind_limit_;  ///< per pixel of the current frame: band behind the surface at most (rim_behind_factor)
   std::vector<float> rim_distance_px_;  ///< scratch of rimBehindLimits (kept: no per-frame allocation)
   Eigen::Vector3i super_dims_;
-  std::vector<std::uint8_t> super_has_data_;
+  std::vector<std::uint8_t> super_state_;  ///< SuperblockState per superblock
   Eigen::Vector3i data_lo_, data_hi_;
   std::vector<std::int64_t> worker_updates_, worker_carved_;
   std::vector<std::vector<int>> worker_marked_;  ///< per worker: blocks it marked (capacity = all)
