@@ -493,20 +493,34 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       for (int lz = 0; lz < kBlock; ++lz)
         for (int ly = 0; ly < kBlock; ++ly) {
           const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
-          Eigen::Vector3f pc = Rcw * p0 + tcw;
-          Voxel* row = block + (lz * kBlock + ly) * kBlock;
-          for (int lx = 0; lx < kBlock; ++lx, pc += dx) {
-            if (pc.z() < dmin) continue;
-            const float iz = 1.0f / pc.z();
-            const float xn = pc.x() * iz, yn = pc.y() * iz;
+          // The row's eight voxels are projected together (a loop the compiler vectorises),
+          // then visited one by one; pixel = -1 where a voxel is behind the camera or off the image.
+          float X[kBlock], Y[kBlock], Z[kBlock], XN[kBlock], YN[kBlock], U[kBlock], V[kBlock];
+          int pixel[kBlock];
+          {
+            Eigen::Vector3f pc = Rcw * p0 + tcw;
+            for (int lx = 0; lx < kBlock; ++lx, pc += dx) X[lx] = pc.x(), Y[lx] = pc.y(), Z[lx] = pc.z();
+          }
+          for (int lx = 0; lx < kBlock; ++lx) {
+            const float iz = 1.0f / Z[lx];
+            const float xn = X[lx] * iz, yn = Y[lx] * iz;
             const float u = fx * xn + cx, v = fy * yn + cy;
-            if (!(u > -0.5f && v > -0.5f && u < u_hi && v < v_hi)) continue;
-            const int nu = static_cast<int>(u + 0.5f), nv = static_cast<int>(v + 0.5f);
+            const int in = (Z[lx] >= dmin) & (u > -0.5f) & (v > -0.5f) & (u < u_hi) & (v < v_hi);  // no branches
+            XN[lx] = xn, YN[lx] = yn, U[lx] = u, V[lx] = v;
+            // Clamped (NaN -> 0) so that the conversion is defined for the lanes that are out.
+            const int nu = static_cast<int>(std::min(u_hi, std::max(0.0f, u)) + 0.5f), nv = static_cast<int>(std::min(v_hi, std::max(0.0f, v)) + 0.5f);
+            pixel[lx] = in * (nv * width + nu + 1) - 1;
+          }
+          Voxel* row = block + (lz * kBlock + ly) * kBlock;
+          for (int lx = 0; lx < kBlock; ++lx) {
+            if (pixel[lx] < 0) continue;
+            const float xn = XN[lx], yn = YN[lx], u = U[lx], v = V[lx];
+            const Eigen::Vector3f pc(X[lx], Y[lx], Z[lx]);
             // The nearest pixel decides most voxels without the bilinear lookup: the lookup
             // returns a depth within `band` of it (it is the nearest pixel itself when it cannot
             // blend), so a voxel more than 2 bands behind it is occluded and one more than
             // 2 bands in front of it is free space, sdf = (d - z) * lambda > band with lambda >= 1.
-            const PixelBand& pb = pixels[std::size_t(nv) * width + nu];
+            const PixelBand& pb = pixels[pixel[lx]];
             const float d0 = pb.depth_m;
             if (!(d0 == d0)) continue;
             const float band = pb.band_m;
