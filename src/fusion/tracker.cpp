@@ -113,14 +113,29 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return S;
 }
 
-/// H += w J J^T on the upper triangle (the lower one is filled once after accumulation); plain
-/// loops over the fixed 6 x 6 let the compiler unroll what Eigen's generic rank update does not.
-inline void addOuterUpper(Eigen::Matrix<double, 6, 6>& H, const Eigen::Matrix<double, 6, 1>& J, double w) {
-  for (int i = 0; i < 6; ++i) {
-    const double wi = w * J[i];
-    for (int j = i; j < 6; ++j) H(i, j) += wi * J[j];
+/// One chunk's H += w J J^T (upper triangle; the lower one is filled once after accumulation) and
+/// b += w r J, in fixed-size local arrays that the compiler keeps in registers and fully unrolls
+/// (adding into the accumulator's Eigen matrix stores and reloads it for every pixel). The same
+/// additions in the same order, so the sums are those of a direct accumulation.
+struct NormalSums {
+  double h[21] = {};
+  double b[6] = {};
+  void add(const Eigen::Matrix<double, 6, 1>& J, double w, double r) {
+    int k = 0;
+    for (int i = 0; i < 6; ++i) {
+      const double wi = w * J[i];
+      for (int j = i; j < 6; ++j) h[k++] += wi * J[j];
+    }
+    const double wr = w * r;
+    for (int i = 0; i < 6; ++i) b[i] += J[i] * wr;
   }
-}
+  void addTo(Eigen::Matrix<double, 6, 6>& H, Eigen::Matrix<double, 6, 1>& bv) const {
+    int k = 0;
+    for (int i = 0; i < 6; ++i)
+      for (int j = i; j < 6; ++j) H(i, j) += h[k++];
+    for (int i = 0; i < 6; ++i) bv[i] += b[i];
+  }
+};
 
 /// lround() for pixel coordinates without the library call (ties may differ, never matters here).
 inline int roundToInt(float x) {
@@ -289,6 +304,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
       if (chunk >= chunks) break;
       Accumulator& A = acc_[static_cast<std::size_t>(chunk)];
       A.clear();
+      NormalSums S;
       const int row_end = std::min(rows_total, (chunk + 1) * kChunkRows);
       for (int row = chunk * kChunkRows; row < row_end; ++row) {
         if (row < h) {
@@ -328,8 +344,7 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
             } else {
               wgt = (std::abs(r) <= huber ? 1.0 : huber / std::abs(r)) * inv_s2;
             }
-            addOuterUpper(A.H, J, wgt);
-            A.b += J * (wgt * r);
+            S.add(J, wgt, r);
             A.r2 += r * r;
             ++A.inliers;
           }
@@ -354,13 +369,13 @@ void CameraTracker::accumulate(int level, const Eigen::Isometry3d& T, const Eige
             J.head<3>() = -gRt.transpose();
             J.tail<3>() = (gRt * skew(vm.cast<double>())).transpose();
             const double wgt = (std::abs(r) <= p_huber ? 1.0 : p_huber / std::abs(r)) * p_weight;
-            addOuterUpper(A.H, J, wgt);
-            A.b += J * (wgt * r);
+            S.add(J, wgt, r);
             A.photo_r2 += r * r;
             ++A.photo_n;
           }
         }
       }
+      S.addTo(A.H, A.b);
     }
   };
   pool_->forEachWorker(work);
