@@ -112,11 +112,24 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
                   Eigen::Vector3f grad;
                   bool ok = true;
                   const Eigen::Vector3i g(o.x() + ix, o.y() + iy, gz);
+                  // Neighbours inside this block column are found from its block pointers; the
+                  // general lookup is left for those across its sides.
+                  auto neighbour = [&](int a, int sign) -> const Voxel* {
+                    if (a == 2) {
+                      const int nz = lz + sign;
+                      const Voxel* b = nz >= 0 && nz < kB ? data[bz] : (bz + sign >= 0 && bz + sign < nbz ? data[bz + sign] : nullptr);
+                      if (!b) return usableAt(g + Eigen::Vector3i(0, 0, sign));
+                      const Voxel* q = b + (((nz + kB) % kB) * kB + ly) * kB + lx;
+                      return TsdfVolume::usable(*q, min_q, min_obs) ? q : nullptr;
+                    }
+                    const int l = (a == 0 ? lx : ly) + sign;
+                    if (l < 0 || l >= kB) return usableAt(g + (a == 0 ? Eigen::Vector3i(sign, 0, 0) : Eigen::Vector3i(0, sign, 0)));
+                    const Voxel* q = v + (a == 0 ? sign : sign * kB);
+                    return TsdfVolume::usable(*q, min_q, min_obs) ? q : nullptr;
+                  };
                   for (int a = 0; a < 3 && ok; ++a) {
-                    Eigen::Vector3i e = Eigen::Vector3i::Zero();
-                    e[a] = 1;
-                    const Voxel* p = usableAt(g + e);
-                    const Voxel* m = usableAt(g - e);
+                    const Voxel* p = neighbour(a, +1);
+                    const Voxel* m = neighbour(a, -1);
                     if (p && m) grad[a] = (p->sdf_m - m->sdf_m) * 0.5f;
                     else if (p) grad[a] = p->sdf_m - v->sdf_m;
                     else if (m) grad[a] = v->sdf_m - m->sdf_m;
