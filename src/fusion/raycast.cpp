@@ -230,9 +230,9 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     float prev_t = 0, prev_sdf = 0;
     bool prev_valid = false, prev_tri = false;
     // Superblocks and blocks without data, and superblocks and blocks holding free space only
-    // (no voxel with SDF <= 0), are crossed in one step. After free space the ray backs up two voxels before
-    // the next block and walks on voxel by voxel, so a zero crossing on the block boundary is
-    // not missed.
+    // (no voxel with SDF <= 0), are crossed in one step. After free space the ray backs up two
+    // voxels before the next block and walks on voxel by voxel, so a zero crossing on the block
+    // boundary is not missed.
     bool after_free = false;
     float no_skip_until = -1;
     while (t <= t1) {

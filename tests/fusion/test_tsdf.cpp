@@ -262,6 +262,59 @@ TEST(Tsdf, FreeSpaceCarvingErasesABoxThatWasRemoved) {
   EXPECT_GT(compare(stale, floor_only, 0.0).max_abs, 0.1) << "without carving the box should remain";
 }
 
+TEST(Tsdf, OccupancySummaryTellsFreeSpaceFromSurfaces) {
+  // A box seen, then removed: carving leaves data with positive SDF where it stood, so some
+  // superblocks hold free space only. The summary must agree with the blocks' own minima, and
+  // a raycast that crosses those superblocks in one step must still find the floor under them.
+  SyntheticScene with_box, floor_only;
+  with_box.boxes.push_back({{0.0, -0.2, 0.0}, {0.3, 0.2, 0.25}});
+  FusionConfig cfg = smallConfig();
+  TsdfVolume vol(cfg);
+  vol.centreOn({0, 0, 0.1});
+  const PinholeCamera cam = testCamera();
+  const Eigen::Isometry3d T = lookingDown({-0.9, 0, 1.2}, 0, 0.9);
+  const auto depth_box = renderDepth(with_box, cam, T), depth_floor = renderDepth(floor_only, cam, T);
+  for (int i = 0; i < 20; ++i) vol.integrate(makeFrame(cam, depth_box), T);
+  for (int i = 0; i < 30; ++i) vol.integrate(makeFrame(cam, depth_floor), T);
+
+  constexpr int kB = TsdfVolume::kBlock, kS = TsdfVolume::kSuper;
+  const Eigen::Vector3i blocks = vol.blocksPerAxis(), supers = vol.superblocksPerAxis();
+  int free_supers = 0, surface_supers = 0;
+  for (int sz = 0; sz < supers.z(); ++sz)
+    for (int sy = 0; sy < supers.y(); ++sy)
+      for (int sx = 0; sx < supers.x(); ++sx) {
+        bool data = false, surface = false;
+        for (int bz = sz * kS; bz < std::min(blocks.z(), (sz + 1) * kS); ++bz)
+          for (int by = sy * kS; by < std::min(blocks.y(), (sy + 1) * kS); ++by)
+            for (int bx = sx * kS; bx < std::min(blocks.x(), (sx + 1) * kS); ++bx) {
+              const Eigen::Vector3i g = vol.originVoxel() + Eigen::Vector3i(bx, by, bz) * kB;
+              data = data || vol.blockHasData(g);
+              surface = surface || (vol.blockHasData(g) && vol.blockMinSdf(g) <= 0);
+            }
+        const auto expected = !data ? TsdfVolume::kSuperEmpty : surface ? TsdfVolume::kSuperSurface : TsdfVolume::kSuperFree;
+        ASSERT_EQ(vol.superblockState(sx, sy, sz), expected) << "superblock " << sx << " " << sy << " " << sz;
+        free_supers += expected == TsdfVolume::kSuperFree;
+        surface_supers += expected == TsdfVolume::kSuperSurface;
+      }
+  EXPECT_GT(free_supers, 0);  // 4 of them here, beside 49 with a surface
+  EXPECT_GT(surface_supers, 0);
+
+  RaycastImages rc;
+  raycast(vol, cam, T, RaycastOptions::fromConfig(cfg), rc);
+  int where_the_box_was = 0, found = 0;
+  for (int v = 0; v < cam.height; ++v)
+    for (int u = 0; u < cam.width; ++u) {
+      const std::size_t i = std::size_t(v) * cam.width + u;
+      if (!(depth_floor[i] == depth_floor[i])) continue;
+      const Eigen::Vector3d p = T * cam.unproject(u, v, depth_floor[i]);
+      if (p.x() < 0.03 || p.x() > 0.27 || std::abs(p.y()) > 0.17) continue;
+      ++where_the_box_was;
+      if (rc.valid(u, v) && std::abs(rc.depth_m[i] - depth_floor[i]) < 0.01) ++found;
+    }
+  ASSERT_GT(where_the_box_was, 200);
+  EXPECT_GT(double(found) / where_the_box_was, 0.9);
+}
+
 TEST(Tsdf, UncertaintyWidensBandAndLowersWeight) {
   SyntheticScene scene;
   FusionConfig cfg = smallConfig();
