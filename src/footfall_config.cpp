@@ -62,6 +62,13 @@ std::filesystem::path resolveRobotConfig(const std::string& name_or_path) {
   fail(ErrorCategory::Input, "unknown robot '{}' (available: {})", name_or_path, fmt::join(names, ", "));
 }
 
+std::filesystem::path realtimeWalkPreset() { return configDirectory() / "walk" / "realtime.yaml"; }
+
+ConfigSources realtimeWalkSources(ConfigSources sources) {
+  sources.files.insert(sources.files.begin(), realtimeWalkPreset());
+  return sources;
+}
+
 Config loadConfig(const ConfigSources& sources) {
   Config config;
   if (!sources.robot.empty()) readConfigFile(resolveRobotConfig(sources.robot), config);

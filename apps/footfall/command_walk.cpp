@@ -33,6 +33,13 @@ struct WalkArgs {
   std::string save_maps;
 };
 
+// On the wall clock the walk starts from the realtime preset (configs/walk/realtime.yaml).
+Config loadWalkConfig(const WalkArgs& args) {
+  Config config = loadConfig(args.realtime ? realtimeWalkSources(args.sources) : args.sources);
+  if (args.realtime) config.autonomy.realtime = true;
+  return config;
+}
+
 Eigen::Vector3d parseGoal(const std::vector<double>& g) {
   if (g.size() != 3 || !std::isfinite(g[0]) || !std::isfinite(g[1]) || !std::isfinite(g[2]))
     fail(ErrorCategory::Input, "--goal needs three finite numbers x,y,yaw");
@@ -40,8 +47,7 @@ Eigen::Vector3d parseGoal(const std::vector<double>& g) {
 }
 
 int runBatchWalks(const WalkArgs& args) {
-  Config config = loadConfig(args.sources);
-  if (args.realtime) config.autonomy.realtime = true;
+  Config config = loadWalkConfig(args);
   config.validate();
   if (!args.goal.empty()) fail(ErrorCategory::Input, "--goal cannot be combined with --batch");
   if (!args.save_maps.empty()) fail(ErrorCategory::Input, "--save-maps cannot be combined with --batch");
@@ -75,10 +81,9 @@ int runWalk(const WalkArgs& args) {
   if (args.batch) return runBatchWalks(args);
   if (!args.courses.empty() || !args.seeds.empty() || !args.perceptions.empty())
     fail(ErrorCategory::Input, "--courses, --seeds and --perceptions need --batch");
-  Config config = loadConfig(args.sources);
+  Config config = loadWalkConfig(args);
   if (!args.course.empty()) config.sim.course = args.course;
   if (args.seed >= 0) config.sim.seed = args.seed;
-  if (args.realtime) config.autonomy.realtime = true;
   config.validate();
 
   const sim::Course course = sim::loadCourse(config.sim.course, configDirectory() / "courses", config.sim.seed,
@@ -134,7 +139,8 @@ void registerWalkCommands(CLI::App& app, Context& context) {
   walk->add_option("--goal", args->goal, "navigation goal x,y,yaw (default: 1 m beyond the farthest region)")
       ->delimiter(',')
       ->expected(3);
-  walk->add_flag("--realtime", args->realtime, "perception and planning against the wall clock");
+  walk->add_flag("--realtime", args->realtime,
+                 "perception and planning against the wall clock (applies configs/walk/realtime.yaml first)");
   walk->add_option("--save-maps", args->save_maps,
                    "new folder: every replanning's map window and its ground truth (replan_NNNN[.truth].heightmap.*)");
   walk->add_flag("--batch", args->batch, "run every course x seed x perception; --out gets summary.json/.md and a folder per run");

@@ -46,4 +46,10 @@ std::filesystem::path resolveRobotConfig(const std::string& name_or_path);
 
 Config loadConfig(const ConfigSources& sources);
 
+/// configs/walk/realtime.yaml, the settings `footfall walk --realtime` starts from.
+std::filesystem::path realtimeWalkPreset();
+/// `sources` for a wall-clock walk: the realtime preset inserted after the robot and before the
+/// user's files and overrides (so both still win).
+ConfigSources realtimeWalkSources(ConfigSources sources);
+
 }  // namespace footfall

@@ -72,6 +72,30 @@ TEST(Config, DataSetConfigFilesLoadAndChangeWhatTheySay) {
   EXPECT_NO_THROW(c.validate());
 }
 
+TEST(Config, RealtimeWalkPresetComesBeforeTheUsersFilesAndOverrides) {
+  // `footfall walk --realtime` starts from configs/walk/realtime.yaml: the rim band limit and
+  // camera tracking in the loop (sparse frames on the wall clock, docs/results/walking.md).
+  ConfigSources s;
+  s.robot = "atlas";
+  const Config rt = loadConfig(realtimeWalkSources(s));
+  EXPECT_TRUE(rt.autonomy.realtime);
+  EXPECT_DOUBLE_EQ(rt.fusion.rim_behind_factor, 1.0);
+  EXPECT_TRUE(rt.fusion.tracking.closed_loop);
+  EXPECT_DOUBLE_EQ(rt.robot.step.forward_max_m, 0.35);  // the robot preset still applies
+  const Config plain = loadConfig(s);
+  EXPECT_FALSE(plain.autonomy.realtime);
+  EXPECT_DOUBLE_EQ(plain.fusion.rim_behind_factor, 0.0);
+  EXPECT_FALSE(plain.fusion.tracking.closed_loop);
+
+  const auto file = writeFile("mine.yaml", "fusion:\n  rim_behind_factor: 2.0\n");
+  s.files = {file};
+  s.overrides = {"fusion.tracking.closed_loop=false"};
+  const Config mine = loadConfig(realtimeWalkSources(s));
+  EXPECT_DOUBLE_EQ(mine.fusion.rim_behind_factor, 2.0);
+  EXPECT_FALSE(mine.fusion.tracking.closed_loop);
+  EXPECT_TRUE(mine.autonomy.realtime);
+}
+
 TEST(Config, PrintedYamlReadsBackIdentically) {
   Config c;
   c.fusion.voxel_size_m = 0.0075;
