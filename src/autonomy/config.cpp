@@ -26,6 +26,8 @@ void AutonomyConfig::visitFields(ConfigVisitor& v) {
   v.field("vantage_backoff_m", vantage_backoff_m, "how far to back away from a dead end");
   v.field("max_vantage_backoffs", max_vantage_backoffs, "back-offs per dead end");
   v.field("realtime", realtime, "wall-clock perception and planning instead of the simulated clock");
+  v.field("realtime_perception_nice", realtime_perception_nice,
+          "realtime: the perception thread runs this many nice steps below the planner (0: same priority)");
   v.field("perception_while_planning", perception_while_planning,
           "simulated clock: keep the simulated perception running while a replanning runs (off: the replanning runs alone; results are the same)");
   v.field("start_ground_prior_radius_m", start_ground_prior_radius_m, "unobserved ground this close to the start feet is their plane");
@@ -47,6 +49,8 @@ void AutonomyConfig::validate() const {
     fail(ErrorCategory::Config, "autonomy.stance_contact_margin_m must be in [0, 0.2] m, got {}", stance_contact_margin_m);
   if (!(goal_tolerance_m > 0)) fail(ErrorCategory::Config, "autonomy.goal_tolerance_m must be positive");
   if (!(max_sim_time_s > 0)) fail(ErrorCategory::Config, "autonomy.max_sim_time_s must be positive");
+  if (realtime_perception_nice < 0 || realtime_perception_nice > 19)
+    fail(ErrorCategory::Config, "autonomy.realtime_perception_nice must be in [0, 19], got {}", realtime_perception_nice);
   if (max_steps < 1) fail(ErrorCategory::Config, "autonomy.max_steps must be >= 1");
   if (!(max_wait_for_map_s > 0)) fail(ErrorCategory::Config, "autonomy.max_wait_for_map_s must be positive");
   if (!(start_ground_prior_radius_m >= 0 && start_ground_prior_radius_m <= 2.0))

@@ -10,6 +10,7 @@
 #include "footfall/autonomy/navigation.hpp"
 #include "footfall/core/error.hpp"
 #include "footfall/core/log.hpp"
+#include "footfall/core/thread_priority.hpp"
 
 namespace footfall::autonomy {
 namespace {
@@ -24,8 +25,8 @@ double msSince(Clock::time_point start) {
 // time and may wait until it is reached; in realtime mode the target follows the wall clock.
 class PerceptionWorker {
  public:
-  PerceptionWorker(Perception& perception, bool realtime, Clock::time_point wall_start)
-      : perception_(perception), realtime_(realtime), wall_start_(wall_start), thread_([this] { run(); }) {}
+  PerceptionWorker(Perception& perception, bool realtime, int realtime_nice, Clock::time_point wall_start)
+      : perception_(perception), realtime_(realtime), realtime_nice_(realtime_nice), wall_start_(wall_start), thread_([this] { run(); }) {}
 
   ~PerceptionWorker() { stop(); }
 
@@ -70,6 +71,10 @@ class PerceptionWorker {
   }
 
   void run() {
+    // On the wall clock the replanning has a deadline (touchdown) and perception does not: the
+    // planner gets the contended cores first.
+    if (realtime_ && realtime_nice_ > 0 && !lowerCurrentThreadPriority(realtime_nice_))
+      log().debug("walking loop: could not lower the perception thread's priority");
     try {
       while (true) {
         double target = 0.0;
@@ -101,6 +106,7 @@ class PerceptionWorker {
 
   Perception& perception_;
   bool realtime_;
+  int realtime_nice_;
   Clock::time_point wall_start_;
   std::mutex mutex_;
   std::condition_variable cv_;
@@ -221,7 +227,7 @@ WalkResult runWalkingLoop(Robot& robot, Perception& perception, const LoopStages
   const double support_s = options.gait.double_support_duration_s;
   const Clock::time_point wall_start = Clock::now();
   WalkResult result;
-  PerceptionWorker worker(perception, cfg.realtime, wall_start);
+  PerceptionWorker worker(perception, cfg.realtime, cfg.realtime_perception_nice, wall_start);
 
   auto waitForPerception = [&](double t_s) {
     if (cfg.realtime) {

@@ -54,6 +54,10 @@ struct AutonomyConfig {
   double vantage_backoff_m = 0.35;
   int max_vantage_backoffs = 1;
   bool realtime = false;                     ///< run against the wall clock instead of the simulated clock
+  /// With `realtime`, the perception thread (and the workers it starts) runs this many nice
+  /// steps below the planning thread: a replanning must be ready before touchdown, while a frame
+  /// that waits a few tens of milliseconds only arrives later. 0 = the same priority.
+  int realtime_perception_nice = 10;
   /// On the simulated clock, whether the simulated perception (rendering the pair, stereo,
   /// fusion, as fast as the cores allow) keeps running while a replanning runs. Off, the
   /// replanning runs alone and perception catches up after it: no result changes (the
