@@ -94,6 +94,14 @@ TEST(Config, RealtimeWalkPresetComesBeforeTheUsersFilesAndOverrides) {
   EXPECT_DOUBLE_EQ(mine.fusion.rim_behind_factor, 2.0);
   EXPECT_FALSE(mine.fusion.tracking.closed_loop);
   EXPECT_TRUE(mine.autonomy.realtime);
+
+  // The perception thread's nice steps are bounded by what the system allows.
+  s.files.clear();
+  s.overrides = {"autonomy.realtime_perception_nice=25"};
+  const std::string msg = errorOf([&] { loadConfig(realtimeWalkSources(s)); }, ErrorCategory::Config);
+  EXPECT_NE(msg.find("autonomy.realtime_perception_nice"), std::string::npos) << msg;
+  s.overrides = {"autonomy.realtime_perception_nice=0"};
+  EXPECT_EQ(loadConfig(realtimeWalkSources(s)).autonomy.realtime_perception_nice, 0);
 }
 
 TEST(Config, PrintedYamlReadsBackIdentically) {

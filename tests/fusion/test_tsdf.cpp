@@ -232,16 +232,32 @@ TEST(Tsdf, MovingBoxLeavesNoTrace) {
   EXPECT_LT(e.max_abs, 0.02);
 }
 
-TEST(Tsdf, FreeSpaceCarvingErasesABoxThatWasRemoved) {
+// A box on the floor seen from one pose, and the same view once the box has gone.
+struct RemovedBoxView {
   SyntheticScene with_box, floor_only;
-  with_box.boxes.push_back({{0.0, -0.2, 0.0}, {0.3, 0.2, 0.25}});
+  PinholeCamera cam = testCamera();
+  Eigen::Isometry3d T = lookingDown({-0.9, 0, 1.2}, 0, 0.9);
+  std::vector<float> depth_box, depth_floor;
+  RemovedBoxView() {
+    with_box.boxes.push_back({{0.0, -0.2, 0.0}, {0.3, 0.2, 0.25}});
+    depth_box = renderDepth(with_box, cam, T);
+    depth_floor = renderDepth(floor_only, cam, T);
+  }
+  /// Centres `vol` on the box and fuses the box `box_frames` times, then the floor without it
+  /// `floor_frames` times.
+  void fuse(TsdfVolume& vol, int box_frames, int floor_frames) const {
+    vol.centreOn({0, 0, 0.1});
+    for (int i = 0; i < box_frames; ++i) vol.integrate(makeFrame(cam, depth_box), T);
+    for (int i = 0; i < floor_frames; ++i) vol.integrate(makeFrame(cam, depth_floor), T);
+  }
+};
+
+TEST(Tsdf, FreeSpaceCarvingErasesABoxThatWasRemoved) {
+  const RemovedBoxView view;
+  const auto& [with_box, floor_only, cam, T, depth_box, depth_floor] = view;
   FusionConfig cfg = smallConfig();
   TsdfVolume vol(cfg);
-  vol.centreOn({0, 0, 0.1});
-  const PinholeCamera cam = testCamera();
-  const Eigen::Isometry3d T = lookingDown({-0.9, 0, 1.2}, 0, 0.9);
-  const auto depth_box = renderDepth(with_box, cam, T), depth_floor = renderDepth(floor_only, cam, T);
-  for (int i = 0; i < 20; ++i) vol.integrate(makeFrame(cam, depth_box), T);
+  view.fuse(vol, 20, 0);
   auto opts = HeightmapExtractionOptions::fromConfig(cfg);
   const Heightmap before = extractHeightmap(vol, Eigen::Isometry3d::Identity(), opts);
   ASSERT_NEAR(before.heightAt(0.15, 0.0).value_or(-1), 0.25, 0.003);
@@ -255,9 +271,7 @@ TEST(Tsdf, FreeSpaceCarvingErasesABoxThatWasRemoved) {
   EXPECT_LT(frames, 30) << "carving took too long";
   cfg.carve_free_space = false;
   TsdfVolume no_carve(cfg);
-  no_carve.centreOn({0, 0, 0.1});
-  for (int i = 0; i < 20; ++i) no_carve.integrate(makeFrame(cam, depth_box), T);
-  for (int i = 0; i < 30; ++i) no_carve.integrate(makeFrame(cam, depth_floor), T);
+  view.fuse(no_carve, 20, 30);
   const Heightmap stale = extractHeightmap(no_carve, Eigen::Isometry3d::Identity(), opts);
   EXPECT_GT(compare(stale, floor_only, 0.0).max_abs, 0.1) << "without carving the box should remain";
 }
@@ -266,16 +280,11 @@ TEST(Tsdf, OccupancySummaryTellsFreeSpaceFromSurfaces) {
   // A box seen, then removed: carving leaves data with positive SDF where it stood, so some
   // superblocks hold free space only. The summary must agree with the blocks' own minima, and
   // a raycast that crosses those superblocks in one step must still find the floor under them.
-  SyntheticScene with_box, floor_only;
-  with_box.boxes.push_back({{0.0, -0.2, 0.0}, {0.3, 0.2, 0.25}});
-  FusionConfig cfg = smallConfig();
+  const RemovedBoxView view;
+  const auto& [with_box, floor_only, cam, T, depth_box, depth_floor] = view;
+  const FusionConfig cfg = smallConfig();
   TsdfVolume vol(cfg);
-  vol.centreOn({0, 0, 0.1});
-  const PinholeCamera cam = testCamera();
-  const Eigen::Isometry3d T = lookingDown({-0.9, 0, 1.2}, 0, 0.9);
-  const auto depth_box = renderDepth(with_box, cam, T), depth_floor = renderDepth(floor_only, cam, T);
-  for (int i = 0; i < 20; ++i) vol.integrate(makeFrame(cam, depth_box), T);
-  for (int i = 0; i < 30; ++i) vol.integrate(makeFrame(cam, depth_floor), T);
+  view.fuse(vol, 20, 30);
 
   constexpr int kB = TsdfVolume::kBlock, kS = TsdfVolume::kSuper;
   const Eigen::Vector3i blocks = vol.blocksPerAxis(), supers = vol.superblocksPerAxis();
