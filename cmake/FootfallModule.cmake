@@ -29,4 +29,14 @@ function(footfall_add_module name)
   target_link_libraries(footfall_${name} PUBLIC ${ARG_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
   set_target_properties(footfall_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   footfall_set_warnings(footfall_${name})
+  footfall_unity_build(footfall_${name} 4)
+endfunction()
+
+# footfall_unity_build(<target> <sources per combined translation unit>): with FOOTFALL_UNITY_BUILD,
+# the target's sources are compiled in batches (0: all in one). Sources must then not clash in
+# their anonymous namespaces.
+function(footfall_unity_build target batch)
+  if(FOOTFALL_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch})
+  endif()
 endfunction()

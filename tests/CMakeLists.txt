@@ -17,6 +17,7 @@ function(footfall_add_test_folder folder)
     FOOTFALL_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     FOOTFALL_CLI_PATH="$<TARGET_FILE:footfall_cli>")
   footfall_set_warnings(test_${folder})
+  footfall_unity_build(test_${folder} 4)
   add_dependencies(test_${folder} footfall_cli)
   # The slow folders' tests take minutes each: a high COST makes ctest -j start them first even
   # on a fresh build tree (no timing history), so that none of them is left to run alone at the end.

@@ -5,4 +5,5 @@ set_target_properties(footfall_cli PROPERTIES OUTPUT_NAME footfall RUNTIME_OUTPU
 target_include_directories(footfall_cli PRIVATE "${CMAKE_BINARY_DIR}/generated" "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(footfall_cli PRIVATE footfall CLI11::CLI11)
 footfall_set_warnings(footfall_cli)
+footfall_unity_build(footfall_cli 0)
 install(TARGETS footfall_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -12,7 +12,6 @@
 namespace footfall::closedloop {
 namespace {
 
-constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 // The accumulator covers the course's extent, like the ground-truth perception: the laser
 // reaches far beyond it, and terrain past the end must not look like more course.
 constexpr double kGridMarginM = 0.0;

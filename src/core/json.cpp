@@ -1,5 +1,6 @@
 #include "footfall/core/json.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -36,6 +37,19 @@ Json toJson(const Eigen::VectorXd& v) {
 Json toJson(const Eigen::Isometry3d& T) {
   const Eigen::Quaterniond q(T.linear());
   return {{"translation", toJson(Eigen::Vector3d(T.translation()))}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+const Json& memberFromJson(const Json& j, const char* key, const std::string& what) {
+  if (!j.is_object()) fail(ErrorCategory::Input, "{}: expected an object", what);
+  if (!j.contains(key)) fail(ErrorCategory::Input, "{}: missing '{}'", what, key);
+  return j[key];
+}
+
+double numberFromJson(const Json& j, const std::string& what) {
+  if (!j.is_number()) fail(ErrorCategory::Input, "{}: expected a number", what);
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(ErrorCategory::Input, "{}: not finite", what);
+  return v;
 }
 
 Eigen::Vector2d vector2FromJson(const Json& j, const std::string& what) { return numbers(j, what, 2); }

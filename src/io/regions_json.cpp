@@ -6,19 +6,7 @@ namespace footfall::io {
 namespace {
 
 constexpr const char* kFormat = "footfall-regions";
-constexpr int kVersion = 1;
-
-const Json& member(const Json& j, const char* key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key)) fail(ErrorCategory::Input, "{}: missing '{}'", where, key);
-  return j[key];
-}
-
-double number(const Json& j, const std::string& where) {
-  if (!j.is_number()) fail(ErrorCategory::Input, "{}: expected a number", where);
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(ErrorCategory::Input, "{}: not finite", where);
-  return v;
-}
+constexpr int kRegionsVersion = 1;
 
 }  // namespace
 
@@ -43,28 +31,28 @@ Json regionsToJson(const RegionSet& set) {
                        {"area_m2", r.area_m2},
                        {"mean_observations", r.mean_observations}});
   }
-  return {{"format", kFormat}, {"version", kVersion}, {"frame", set.frame}, {"regions", regions}};
+  return {{"format", kFormat}, {"version", kRegionsVersion}, {"frame", set.frame}, {"regions", regions}};
 }
 
 RegionSet regionsFromJson(const Json& j, const std::string& source) {
   if (!j.is_object() || j.value("format", "") != kFormat)
     fail(ErrorCategory::Input, "{}: not a footfall regions file (expected \"format\": \"{}\")", source, kFormat);
-  if (j.value("version", 0) != kVersion)
+  if (j.value("version", 0) != kRegionsVersion)
     fail(ErrorCategory::Input, "{}: regions format version {} is not supported", source, j.value("version", 0));
   RegionSet set;
   set.frame = j.value("frame", "humanoid");
-  const Json& regions = member(j, "regions", source);
+  const Json& regions = memberFromJson(j, "regions", source);
   if (!regions.is_array()) fail(ErrorCategory::Input, "{}: 'regions' must be an array", source);
   for (std::size_t i = 0; i < regions.size(); ++i) {
     const std::string where = fmt::format("{}: regions[{}]", source, i);
     const Json& rj = regions[i];
     SafeRegion r;
-    const Json& id = member(rj, "id", where);
+    const Json& id = memberFromJson(rj, "id", where);
     if (!id.is_number_integer()) fail(ErrorCategory::Input, "{}.id: expected an integer", where);
     r.id = id.get<int>();
-    const Json& plane = member(rj, "plane", where);
-    const Eigen::Vector3d n = vector3FromJson(member(plane, "normal", where + ".plane"), where + ".plane.normal");
-    const Eigen::Vector3d p = vector3FromJson(member(plane, "point", where + ".plane"), where + ".plane.point");
+    const Json& plane = memberFromJson(rj, "plane", where);
+    const Eigen::Vector3d n = vector3FromJson(memberFromJson(plane, "normal", where + ".plane"), where + ".plane.normal");
+    const Eigen::Vector3d p = vector3FromJson(memberFromJson(plane, "point", where + ".plane"), where + ".plane.point");
     if (n.norm() < 1e-9) fail(ErrorCategory::Input, "{}.plane.normal: zero vector", where);
     r.plane = Plane::fromPointNormal(p, n);
     std::vector<Eigen::Vector2d> verts;
@@ -74,19 +62,19 @@ RegionSet regionsFromJson(const Json& j, const std::string& source) {
       for (std::size_t k = 0; k < poly.size(); ++k) verts.push_back(vector2FromJson(poly[k], fmt::format("{}.polygon[{}]", where, k)));
       r.polygon = ConvexPolygon2::fromVertices(verts);
     }
-    const Json& A = member(rj, "A", where);
+    const Json& A = memberFromJson(rj, "A", where);
     if (!A.is_array()) fail(ErrorCategory::Input, "{}.A: expected an array of [a_x, a_y, a_yaw] rows", where);
     r.A.resize(static_cast<Eigen::Index>(A.size()), 3);
     for (std::size_t k = 0; k < A.size(); ++k)
       r.A.row(static_cast<Eigen::Index>(k)) = vector3FromJson(A[k], fmt::format("{}.A[{}]", where, k)).transpose();
-    r.b = vectorFromJson(member(rj, "b", where), where + ".b");
+    r.b = vectorFromJson(memberFromJson(rj, "b", where), where + ".b");
     if (rj.contains("yaw_range_rad")) {
       const Eigen::Vector2d yaw = vector2FromJson(rj["yaw_range_rad"], where + ".yaw_range_rad");
       r.yaw_min_rad = yaw.x();
       r.yaw_max_rad = yaw.y();
     }
-    r.area_m2 = rj.contains("area_m2") ? number(rj["area_m2"], where + ".area_m2") : r.polygon.area();
-    r.mean_observations = rj.contains("mean_observations") ? number(rj["mean_observations"], where + ".mean_observations") : 0.0;
+    r.area_m2 = rj.contains("area_m2") ? numberFromJson(rj["area_m2"], where + ".area_m2") : r.polygon.area();
+    r.mean_observations = rj.contains("mean_observations") ? numberFromJson(rj["mean_observations"], where + ".mean_observations") : 0.0;
     try {
       r.validate();
     } catch (const Error& e) {

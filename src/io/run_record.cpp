@@ -14,24 +14,11 @@ namespace footfall::io {
 namespace {
 
 constexpr const char* kFootstepsFormat = "footfall-footsteps";
-constexpr int kVersion = 1;
-
-const Json& member(const Json& j, const char* key, const std::string& where) {
-  if (!j.is_object()) fail(ErrorCategory::Input, "{}: expected an object", where);
-  if (!j.contains(key)) fail(ErrorCategory::Input, "{}: missing '{}'", where, key);
-  return j[key];
-}
-
-double number(const Json& j, const std::string& where) {
-  if (!j.is_number()) fail(ErrorCategory::Input, "{}: expected a number", where);
-  const double v = j.get<double>();
-  if (!std::isfinite(v)) fail(ErrorCategory::Input, "{}: not finite", where);
-  return v;
-}
+constexpr int kFootstepsVersion = 1;
 
 double numberOr(const Json& j, const char* key, double fallback, const std::string& where) {
   if (!j.contains(key) || j[key].is_null()) return fallback;
-  return number(j[key], where + "." + key);
+  return numberFromJson(j[key], where + "." + key);
 }
 
 long long integer(const Json& j, const std::string& where) {
@@ -73,8 +60,8 @@ Json mapErrorToJson(const MapErrorSummary& e) {
 
 MapErrorSummary mapErrorFromJson(const Json& j, const std::string& where) {
   MapErrorSummary e;
-  e.mean_m = number(member(j, "mean", where), where + ".mean");
-  e.std_m = number(member(j, "std", where), where + ".std");
+  e.mean_m = numberFromJson(memberFromJson(j, "mean", where), where + ".mean");
+  e.std_m = numberFromJson(memberFromJson(j, "std", where), where + ".std");
   e.p95_m = numberOr(j, "p95", 0.0, where);
   e.coverage = numberOr(j, "coverage", 0.0, where);
   const long long cells = integerOr(j, "cells", 0, where);
@@ -112,15 +99,15 @@ Json footstepToJson(const Footstep& s) {
 
 Footstep footstepFromJson(const Json& j, const std::string& where) {
   Footstep s;
-  const Json& side = member(j, "side", where);
+  const Json& side = memberFromJson(j, "side", where);
   if (!side.is_string()) fail(ErrorCategory::Input, "{}.side: expected \"left\" or \"right\"", where);
   try {
     s.side = sideFromString(side.get<std::string>());
   } catch (const Error& e) {
     fail(ErrorCategory::Input, "{}.side: {}", where, e.what());
   }
-  s.position = vector3FromJson(member(j, "position", where), where + ".position");
-  s.yaw_rad = number(member(j, "yaw_rad", where), where + ".yaw_rad");
+  s.position = vector3FromJson(memberFromJson(j, "position", where), where + ".position");
+  s.yaw_rad = numberFromJson(memberFromJson(j, "yaw_rad", where), where + ".yaw_rad");
   if (j.contains("normal")) {
     s.normal = vector3FromJson(j["normal"], where + ".normal");
     if (s.normal.norm() < 1e-9) fail(ErrorCategory::Input, "{}.normal: zero vector", where);
@@ -230,8 +217,8 @@ Json replanToJson(const ReplanRecord& r) {
 ReplanRecord replanFromJson(const Json& j, const std::string& source) {
   if (!j.is_object()) fail(ErrorCategory::Input, "{}: expected a JSON object", source);
   ReplanRecord r;
-  r.index = static_cast<int>(integer(member(j, "index", source), source + ".index"));
-  r.time_s = number(member(j, "time_s", source), source + ".time_s");
+  r.index = static_cast<int>(integer(memberFromJson(j, "index", source), source + ".index"));
+  r.time_s = numberFromJson(memberFromJson(j, "time_s", source), source + ".time_s");
   const std::string side = stringOr(j, "swing_side", "left", source);
   try {
     r.swing_side = sideFromString(side);
@@ -245,9 +232,9 @@ ReplanRecord replanFromJson(const Json& j, const std::string& source) {
       r.predicted_stance.push_back(footstepFromJson(stance[i], fmt::format("{}.predicted_stance[{}]", source, i)));
   }
   if (j.contains("goal") && !j["goal"].is_null()) r.goal = vector3FromJson(j["goal"], source + ".goal");
-  r.regions = regionsFromJson(member(j, "regions", source), source + ".regions");
-  const Json& plan = member(j, "plan", source);
-  const Json& steps = member(plan, "steps", source + ".plan");
+  r.regions = regionsFromJson(memberFromJson(j, "regions", source), source + ".regions");
+  const Json& plan = memberFromJson(j, "plan", source);
+  const Json& steps = memberFromJson(plan, "steps", source + ".plan");
   if (!steps.is_array()) fail(ErrorCategory::Input, "{}.plan.steps: expected an array", source);
   for (std::size_t i = 0; i < steps.size(); ++i)
     r.plan.steps.push_back(footstepFromJson(steps[i], fmt::format("{}.plan.steps[{}]", source, i)));
@@ -266,7 +253,7 @@ ReplanRecord replanFromJson(const Json& j, const std::string& source) {
   if (j.contains("stage_ms") && !j["stage_ms"].is_null()) {
     const Json& stages = j["stage_ms"];
     if (!stages.is_object()) fail(ErrorCategory::Input, "{}.stage_ms: expected an object", source);
-    for (const auto& [name, ms] : stages.items()) r.stage_ms[name] = number(ms, source + ".stage_ms." + name);
+    for (const auto& [name, ms] : stages.items()) r.stage_ms[name] = numberFromJson(ms, source + ".stage_ms." + name);
   }
   r.accepted = booleanOr(j, "accepted", false, source);
   r.late = booleanOr(j, "late", false, source);
@@ -292,15 +279,15 @@ Json footstepsToJson(const std::vector<ExecutedStep>& steps) {
     list.push_back(std::move(j));
   }
   // The steps are where the feet landed (world); each one's "commanded" is in the humanoid frame.
-  return {{"format", kFootstepsFormat}, {"version", kVersion}, {"frame", "world"}, {"steps", list}};
+  return {{"format", kFootstepsFormat}, {"version", kFootstepsVersion}, {"frame", "world"}, {"steps", list}};
 }
 
 std::vector<ExecutedStep> footstepsFromJson(const Json& j, const std::string& source) {
   if (!j.is_object() || j.value("format", "") != kFootstepsFormat)
     fail(ErrorCategory::Input, "{}: not a footfall footsteps file (expected \"format\": \"{}\")", source, kFootstepsFormat);
-  if (j.value("version", 0) != kVersion)
+  if (j.value("version", 0) != kFootstepsVersion)
     fail(ErrorCategory::Input, "{}: footsteps format version {} is not supported", source, j.value("version", 0));
-  const Json& list = member(j, "steps", source);
+  const Json& list = memberFromJson(j, "steps", source);
   if (!list.is_array()) fail(ErrorCategory::Input, "{}: 'steps' must be an array", source);
   std::vector<ExecutedStep> steps;
   for (std::size_t i = 0; i < list.size(); ++i) {

@@ -13,7 +13,7 @@
 namespace footfall::io {
 namespace {
 
-constexpr int kVersion = 1;
+constexpr int kSequenceVersion = 1;
 
 std::string frameName(int index) { return fmt::format("{:06d}.png", index); }
 
@@ -92,7 +92,7 @@ void StereoSequenceWriter::finish() {
   YAML::Emitter y;
   y.SetDoublePrecision(12);
   y << YAML::BeginMap;
-  y << YAML::Key << "footfall_stereo_sequence" << YAML::Value << kVersion;
+  y << YAML::Key << "footfall_stereo_sequence" << YAML::Value << kSequenceVersion;
   y << YAML::Key << "source" << YAML::Value << info_.source;
   y << YAML::Key << "course" << YAML::Value << info_.course;
   y << YAML::Key << "frame_rate_hz" << YAML::Value << info_.frame_rate_hz;
@@ -128,7 +128,7 @@ StereoSequenceInfo readStereoSequenceInfo(const std::filesystem::path& dir) {
     return n[key];
   };
   try {
-    if (get(root, "footfall_stereo_sequence").as<int>() != kVersion)
+    if (get(root, "footfall_stereo_sequence").as<int>() != kSequenceVersion)
       fail(ErrorCategory::Input, "{}: unsupported footfall_stereo_sequence version", file.string());
     StereoSequenceInfo info;
     info.source = root["source"] ? root["source"].as<std::string>() : "";

@@ -17,9 +17,6 @@ namespace footfall::planning::detail {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-
 // Vertices of {p in R^3 : A p <= b} by enumerating triples of rows (regions have few rows).
 std::vector<Eigen::Vector3d> polytopeVertices(const Eigen::Matrix<double, Eigen::Dynamic, 3>& A, const Eigen::VectorXd& b) {
   std::vector<Eigen::Vector3d> out;

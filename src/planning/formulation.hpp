@@ -4,6 +4,7 @@
 // n-step subproblem for a given choice of regions and rotation segments.
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "footfall/planning/planner.hpp"
 
 namespace footfall::planning::detail {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// One region with what the solvers precompute about it.
 struct RegionInfo {

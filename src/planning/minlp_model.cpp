@@ -34,7 +34,7 @@ double MinlpModel::objective(const std::vector<double>& v) const {
 }
 
 namespace {
-constexpr double kInf = 1e20;
+constexpr double kBoundInfinity = 1e20;
 
 SparseLin var(int i, double a = 1.0) { return SparseLin{{{i, a}}, 0.0}; }
 
@@ -67,7 +67,7 @@ class Builder {
     const double M = std::max(0.0, maxOver(l));
     SparseLin row = l;
     for (const auto& [i, a] : relax.terms) row.terms.emplace_back(i, -M * a);
-    m_.addRow(std::move(row), -kInf, M * relax.constant);
+    m_.addRow(std::move(row), -kBoundInfinity, M * relax.constant);
   }
   void addRelaxed(const StepRow& r, const SparseLin& relax) {
     SparseLin l = lin(r.expr);
@@ -165,7 +165,7 @@ MinlpModel buildMinlp(const Formulation& f) {
         B.addRelaxed(segmentRows(f, k, q), SparseLin{{{m.segment(k, q), -1.0}, {tn, 1.0}}, 1.0});
       for (const auto& sq : rotationRegularisation(f, k)) m.squares.emplace_back(sq.weight, B.lin(sq.expr));
       // Trimming is monotone: once trimmed, every later step is.
-      m.addRow(SparseLin{{{m.trim(k), 1}, {m.trim(k + 1), -1}}, 0}, -kInf, 0);
+      m.addRow(SparseLin{{{m.trim(k), 1}, {m.trim(k + 1), -1}}, 0}, -kBoundInfinity, 0);
     }
     // A trimmed step repeats the same foot's previous pose: p_k = p_{k-2} when t_k = 1.
     if (k >= 2) {

@@ -17,8 +17,6 @@ namespace footfall::planning::detail {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // Rows of one shared row set in the layout of a subproblem, by their nonzeros.
 struct RowBlock {
   QpRowSet eq, in;

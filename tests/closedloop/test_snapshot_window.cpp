@@ -18,7 +18,7 @@ using namespace footfall::closedloop;
 
 namespace {
 
-sim::Course blockCourse() {
+sim::Course windowCourse() {
   return sim::courseFromYaml(
       "footfall_course: 1\nname: unit-window\nfloor: {height_m: 0.0}\nstart: {xy: [0, 0], yaw_deg: 0}\n"
       "goal_x_m: 2.5\nextent: [-1, 3, -1.5, 1.5]\n"
@@ -59,7 +59,7 @@ Config driftingConfig() {
 }  // namespace
 
 TEST(SnapshotWindow, GroundTruthWindowIsTheCropOfTheWholeMapAfterDrift) {
-  const sim::World world(blockCourse());
+  const sim::World world(windowCourse());
   const Config config = driftingConfig();
   SimRobot robot(config.robot, config.sim, world, Eigen::Vector2d::Zero(), 0.0);
   // Two steps, so that the estimate has drifted (and turned) away from the world.
@@ -88,7 +88,7 @@ TEST(SnapshotWindow, GroundTruthWindowIsTheCropOfTheWholeMapAfterDrift) {
 }
 
 TEST(SnapshotWindow, LidarWindowIsTheCropOfTheWholeMap) {
-  const sim::World world(blockCourse());
+  const sim::World world(windowCourse());
   const Config config = driftingConfig();
   SimRobot robot(config.robot, config.sim, world, Eigen::Vector2d::Zero(), 0.0);
   Profiler profiler;
@@ -106,7 +106,7 @@ TEST(SnapshotWindow, LidarWindowIsTheCropOfTheWholeMap) {
 // drops the ones that came meanwhile (as a camera driver hands them over), and publishes the map
 // after each frame; on the simulated clock it consumes every frame.
 TEST(StereoPerception, OnTheWallClockOnlyTheNewestFrameIsProcessed) {
-  const sim::World world(blockCourse());
+  const sim::World world(windowCourse());
   for (const bool realtime : {true, false}) {
     Config config;
     config.autonomy.realtime = realtime;

@@ -8,7 +8,7 @@
 #include "footfall/fusion/rim_limit.hpp"
 
 namespace footfall::fusion {
-namespace {
+namespace rim_limit_test {  // named: a unity build compiles it with the other fusion tests
 
 constexpr int kW = 64, kH = 32;
 constexpr float kNear = 2.0f, kFar = 2.5f;  // a top against the floor 0.5 m behind it
@@ -108,5 +108,5 @@ TEST(RimLimit, SingleOutlierPixelsAreNoRims) {
   EXPECT_EQ(limitsOf(step, params()).rimPixels(), kH);
 }
 
-}  // namespace
+}  // namespace rim_limit_test
 }  // namespace footfall::fusion

@@ -22,6 +22,10 @@ Eigen::Vector2d vector2FromJson(const Json& j, const std::string& what);
 Eigen::Vector3d vector3FromJson(const Json& j, const std::string& what);
 Eigen::VectorXd vectorFromJson(const Json& j, const std::string& what);
 Eigen::Isometry3d poseFromJson(const Json& j, const std::string& what);
+/// j[key], or Error(Input) naming `what` when j is not an object or has no such member.
+const Json& memberFromJson(const Json& j, const char* key, const std::string& what);
+/// A finite number, or Error(Input) naming `what`.
+double numberFromJson(const Json& j, const std::string& what);
 
 /// Parses a JSON file; Error(Input) if missing, Error(Input) with byte position if malformed.
 Json readJsonFile(const std::filesystem::path& file);
