@@ -13,10 +13,11 @@ option(FOOTFALL_WERROR "Treat compiler warnings as errors" ON)
 option(FOOTFALL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FOOTFALL_BUILD_TESTS "Build the unit and integration tests" ON)
 option(FOOTFALL_BUILD_BENCH "Build the benchmarks" ON)
-# The command-line app and each test folder compile as a few combined translation units: every
-# app source pays ~15 s for CLI11's header-only definitions and every test source for gtest,
-# Eigen and OpenCV, so a fresh build takes far less. Off: one object per source file.
-option(FOOTFALL_UNITY_BUILD "Compile the app and the tests as combined translation units" ON)
+# Each module library and test folder compiles in combined translation units of four sources,
+# the command-line app in one: every app source paid ~15 s for CLI11's header-only definitions
+# and every test source for gtest, Eigen and OpenCV, so a fresh build takes far less.
+# Off: one object per source file.
+option(FOOTFALL_UNITY_BUILD "Compile the modules, the app and the tests as combined translation units" ON)
 set(FOOTFALL_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Shared evaluation data (tests that need it skip when it is absent)")
 

@@ -1,5 +1,7 @@
 #include <cmath>
 #include <fstream>
+#include <limits>
+#include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -60,6 +62,24 @@ TEST(Json, PoseAndVectorRoundTrip) {
   EXPECT_THROW(vector3FromJson(Json::array({1, 2}), "v"), Error);
   EXPECT_THROW(vector2FromJson(Json::array({1, "a"}), "v"), Error);
   EXPECT_THROW(poseFromJson(Json::object(), "pose"), Error);
+}
+
+TEST(Json, MemberAndNumberReadersNameWhatIsWrong) {
+  const Json j = {{"x", 1.5}, {"s", "text"}};
+  EXPECT_DOUBLE_EQ(numberFromJson(memberFromJson(j, "x", "f.json"), "f.json.x"), 1.5);
+  auto messageOf = [](auto&& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      EXPECT_EQ(e.category(), ErrorCategory::Input);
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(messageOf([&] { memberFromJson(j, "y", "f.json"); }), "f.json: missing 'y'");
+  EXPECT_EQ(messageOf([&] { memberFromJson(Json::array({1}), "x", "f.json"); }), "f.json: expected an object");
+  EXPECT_EQ(messageOf([&] { numberFromJson(j["s"], "f.json.s"); }), "f.json.s: expected a number");
+  EXPECT_EQ(messageOf([&] { numberFromJson(Json(std::numeric_limits<double>::infinity()), "f.json.v"); }), "f.json.v: not finite");
 }
 
 TEST(Json, FilesAreWrittenAtomicallyAndErrorsNameTheFile) {
