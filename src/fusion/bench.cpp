@@ -151,6 +151,7 @@ FusionBenchResult benchFootfallFusion(const FusionBenchScene& scene, const Fusio
   res.frame_ms = p.samples("frame");
   res.height = heightErrors(scene, [&](double x, double y) { return map.heightAt(x, y); });
   res.volume_memory_mb = pipe.volume().memoryBytes() / 1e6;
+  res.simd = pipe.volume().usesSimd();
   res.raycast_width = scene.camera.width / 2;
   res.raycast_height = scene.camera.height / 2;
   return res;
@@ -202,6 +203,7 @@ Json fusionBenchJson(const FusionBenchOptions& o, const FusionBenchResult& r) {
   j["footfall_height_p95_m"] = r.height.p95_abs_m;
   j["footfall_height_coverage"] = r.height.coverage;
   j["footfall_volume_memory_mb"] = r.volume_memory_mb;
+  j["footfall_simd"] = r.simd;
   j["peak_memory_mb"] = peakMemoryMb();
   j["load_average"] = loadAverage();
   return j;

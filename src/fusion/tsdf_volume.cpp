@@ -7,6 +7,7 @@
 #include "footfall/core/error.hpp"
 #include "footfall/fusion/rim_limit.hpp"
 #include "floor_to_int.hpp"
+#include "voxel_row.hpp"
 
 namespace footfall::fusion {
 
@@ -344,6 +345,8 @@ void TsdfVolume::markSeenColumns(const FusionFrame& frame, const Eigen::Isometry
   pool_->forEachWorker(work);
 }
 
+bool TsdfVolume::usesSimd() const { return config_.simd && detail::cpuHasAvx2(); }
+
 IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera) {
   frame.validate();
   if (!T_world_camera.matrix().allFinite()) fail(ErrorCategory::Input, "TSDF integration: camera pose is not finite");
@@ -447,6 +450,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const float sref2 = static_cast<float>(config_.weight_reference_sigma_m * config_.weight_reference_sigma_m);
   const float max_w = static_cast<float>(config_.max_weight);
   pixels_.resize(std::size_t(cam.width) * cam.height);
+  pixel_depth_.resize(pixels_.size());
   {
     std::atomic<int> next_px_row{0};
     auto fill = [&](int) {
@@ -456,10 +460,12 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
         const float* drow = frame.depth_m.row(v);
         const float* srow = has_sigma ? frame.sigma_m.row(v) : nullptr;
         PixelBand* out = pixels_.data() + std::size_t(v) * cam.width;
+        float* depth_out = pixel_depth_.data() + std::size_t(v) * cam.width;
         for (int u = 0; u < cam.width; ++u) {
           float sigma = srow ? srow[u] : default_sigma;
           if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
           out[u].depth_m = validDepth(drow[u], dmin, dmax) ? drow[u] : NAN;
+          depth_out[u] = out[u].depth_m;
           out[u].band_m = std::max(trunc, sigma_scale * sigma);
           out[u].weight = std::clamp(sref2 / (sigma * sigma), 1.0f / Voxel::kWeightScale, max_w);
           out[u].behind_limit_m = behind_limit ? behind_limit[std::size_t(v) * cam.width + u] : INFINITY;
@@ -476,6 +482,8 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const float u_hi = cam.width - 0.5f, v_hi = cam.height - 0.5f;
   const PixelBand* pixels = pixels_.data();
   const int width = cam.width, height = cam.height;
+  const bool use_avx2 = usesSimd();
+  const detail::RowUpdateParams row_params{pixels, pixel_depth_.data(), width, height, carve, max_w, fx, fy, cx, cy, dmin, u_hi, v_hi};
   std::atomic<int> next{0};
   std::fill(worker_updates_.begin(), worker_updates_.end(), 0);
   std::fill(worker_carved_.begin(), worker_carved_.end(), 0);
@@ -493,13 +501,22 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       for (int lz = 0; lz < kBlock; ++lz)
         for (int ly = 0; ly < kBlock; ++ly) {
           const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
-          // The row's eight voxels are projected together (a loop the compiler vectorises),
-          // then visited one by one; pixel = -1 where a voxel is behind the camera or off the image.
-          float X[kBlock], Y[kBlock], Z[kBlock], XN[kBlock], YN[kBlock], U[kBlock], V[kBlock];
-          int pixel[kBlock];
+          // The row's eight voxels: camera coordinates by one running sum (both paths), then the
+          // AVX2 kernel, or projection and a visit one by one; pixel = -1 where a voxel is
+          // behind the camera or off the image.
+          detail::ProjectedRow pr;
+          float *X = pr.X, *Y = pr.Y, *Z = pr.Z, *XN = pr.XN, *YN = pr.YN, *U = pr.U, *V = pr.V;
+          int* pixel = pr.pixel;
           {
             Eigen::Vector3f pc = Rcw * p0 + tcw;
             for (int lx = 0; lx < kBlock; ++lx, pc += dx) X[lx] = pc.x(), Y[lx] = pc.y(), Z[lx] = pc.z();
+          }
+          Voxel* row = block + (lz * kBlock + ly) * kBlock;
+          if (use_avx2) {
+            const int n = detail::updateRowAvx2(row_params, pr, row, carved);
+            updated += n;
+            any |= n > 0;
+            continue;
           }
           for (int lx = 0; lx < kBlock; ++lx) {
             const float iz = 1.0f / Z[lx];
@@ -511,7 +528,6 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
             const int nu = static_cast<int>(std::min(u_hi, std::max(0.0f, u)) + 0.5f), nv = static_cast<int>(std::min(v_hi, std::max(0.0f, v)) + 0.5f);
             pixel[lx] = in * (nv * width + nu + 1) - 1;
           }
-          Voxel* row = block + (lz * kBlock + ly) * kBlock;
           for (int lx = 0; lx < kBlock; ++lx) {
             if (pixel[lx] < 0) continue;
             const float xn = XN[lx], yn = YN[lx], u = U[lx], v = V[lx];
@@ -558,9 +574,12 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       if (updated == updated_before) continue;  // nothing changed: the block's summary holds
       block_has_data_[s] = any ? 1 : 0;
       float min_sdf = INFINITY;
-      if (any)
+      if (any && use_avx2) {
+        min_sdf = detail::blockMinSdfAvx2(block);
+      } else if (any) {
         for (int k = 0; k < kBlockVoxels; ++k)
           if (block[k].weight_q > 0) min_sdf = std::min(min_sdf, block[k].sdf_m);
+      }
       block_min_sdf_[s] = min_sdf;
     }
     worker_updates_[worker] = updated;

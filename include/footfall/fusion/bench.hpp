@@ -56,6 +56,7 @@ struct FusionBenchResult {
   std::vector<double> integrate_ms, heightmap_ms, raycast_ms, track_ms, frame_ms;
   HeightErrorStats height;
   double volume_memory_mb = 0;
+  bool simd = false;  ///< whether integration ran the AVX2 kernel
   int raycast_width = 0, raycast_height = 0;
 };
 

@@ -82,6 +82,8 @@ class TsdfVolume {
   /// (s_ref / sigma)^2 capped at max_weight, free-space carving of voxels in front of the band.
   /// Runs on config.threads threads; allocates nothing after the first call.
   IntegrationStats integrate(const FusionFrame& frame, const Eigen::Isometry3d& T_world_camera);
+  /// Whether integrate() runs its AVX2 voxel kernel (config().simd and a CPU that has AVX2).
+  bool usesSimd() const;
 
   // --- access -------------------------------------------------------------------------------
   bool containsVoxel(const Eigen::Vector3i& g) const {
@@ -230,6 +232,7 @@ class TsdfVolume {
   int tiles_x_ = 0, tiles_y_ = 0;
   std::vector<float> tile_max_depth_;
   std::vector<PixelBand> pixels_;  ///< per pixel of the current frame (integrate)
+  std::vector<float> pixel_depth_;  ///< pixels_[i].depth_m, densely (the AVX2 kernel's gathers)
   std::vector<float> behind_limit_;  ///< per pixel of the current frame: band behind the surface at most (rim_behind_factor)
   std::vector<float> rim_distance_px_;  ///< scratch of rimBehindLimits (kept: no per-frame allocation)
   Eigen::Vector3i super_dims_;
