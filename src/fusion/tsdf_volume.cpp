@@ -451,6 +451,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const float max_w = static_cast<float>(config_.max_weight);
   pixels_.resize(std::size_t(cam.width) * cam.height);
   pixel_depth_.resize(pixels_.size());
+  pixel_sigma_.resize(pixels_.size());
   {
     std::atomic<int> next_px_row{0};
     auto fill = [&](int) {
@@ -461,11 +462,13 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
         const float* srow = has_sigma ? frame.sigma_m.row(v) : nullptr;
         PixelBand* out = pixels_.data() + std::size_t(v) * cam.width;
         float* depth_out = pixel_depth_.data() + std::size_t(v) * cam.width;
+        float* sigma_out = pixel_sigma_.data() + std::size_t(v) * cam.width;
         for (int u = 0; u < cam.width; ++u) {
           float sigma = srow ? srow[u] : default_sigma;
           if (!(sigma > 0) || !std::isfinite(sigma)) sigma = default_sigma;
           out[u].depth_m = validDepth(drow[u], dmin, dmax) ? drow[u] : NAN;
           depth_out[u] = out[u].depth_m;
+          sigma_out[u] = sigma;
           out[u].band_m = std::max(trunc, sigma_scale * sigma);
           out[u].weight = std::clamp(sref2 / (sigma * sigma), 1.0f / Voxel::kWeightScale, max_w);
           out[u].behind_limit_m = behind_limit ? behind_limit[std::size_t(v) * cam.width + u] : INFINITY;
@@ -483,7 +486,8 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const PixelBand* pixels = pixels_.data();
   const int width = cam.width, height = cam.height;
   const bool use_avx2 = usesSimd();
-  const detail::RowUpdateParams row_params{pixels, pixel_depth_.data(), width, height, carve, max_w, fx, fy, cx, cy, dmin, u_hi, v_hi};
+  const detail::RowUpdateParams row_params{pixels, pixel_depth_.data(), pixel_sigma_.data(), width, height, carve, rim_limit, max_w, trunc,
+                                           sigma_scale, sref2, fx, fy, cx, cy, dmin, u_hi, v_hi};
   std::atomic<int> next{0};
   std::fill(worker_updates_.begin(), worker_updates_.end(), 0);
   std::fill(worker_carved_.begin(), worker_carved_.end(), 0);
@@ -504,19 +508,18 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
           // The row's eight voxels: camera coordinates by one running sum (both paths), then the
           // AVX2 kernel, or projection and a visit one by one; pixel = -1 where a voxel is
           // behind the camera or off the image.
-          detail::ProjectedRow pr;
-          float *X = pr.X, *Y = pr.Y, *Z = pr.Z, *XN = pr.XN, *YN = pr.YN, *U = pr.U, *V = pr.V;
-          int* pixel = pr.pixel;
-          {
-            Eigen::Vector3f pc = Rcw * p0 + tcw;
-            for (int lx = 0; lx < kBlock; ++lx, pc += dx) X[lx] = pc.x(), Y[lx] = pc.y(), Z[lx] = pc.z();
-          }
           Voxel* row = block + (lz * kBlock + ly) * kBlock;
           if (use_avx2) {
-            const int n = detail::updateRowAvx2(row_params, pr, row, carved);
+            const int n = detail::updateRowAvx2(row_params, Rcw * p0 + tcw, dx, row, carved);
             updated += n;
             any |= n > 0;
             continue;
+          }
+          float X[kBlock], Y[kBlock], Z[kBlock], XN[kBlock], YN[kBlock], U[kBlock], V[kBlock];
+          int pixel[kBlock];
+          {
+            Eigen::Vector3f pc = Rcw * p0 + tcw;
+            for (int lx = 0; lx < kBlock; ++lx, pc += dx) X[lx] = pc.x(), Y[lx] = pc.y(), Z[lx] = pc.z();
           }
           for (int lx = 0; lx < kBlock; ++lx) {
             const float iz = 1.0f / Z[lx];

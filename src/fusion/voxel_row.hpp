@@ -5,30 +5,21 @@
 // per lane, so both give the same volume bit for bit.
 #include <cstdint>
 
+#include <Eigen/Core>
+
 #include "footfall/fusion/tsdf_volume.hpp"
 
 namespace footfall::fusion::detail {
 
-/// The eight voxels of one block row, projected: camera coordinates, normalised image
-/// coordinates, pixel coordinates and the nearest pixel's index (-1: behind the camera or off
-/// the image).
-struct ProjectedRow {
-  alignas(32) float X[TsdfVolume::kBlock];
-  alignas(32) float Y[TsdfVolume::kBlock];
-  alignas(32) float Z[TsdfVolume::kBlock];
-  alignas(32) float XN[TsdfVolume::kBlock];
-  alignas(32) float YN[TsdfVolume::kBlock];
-  alignas(32) float U[TsdfVolume::kBlock];
-  alignas(32) float V[TsdfVolume::kBlock];
-  alignas(32) int pixel[TsdfVolume::kBlock];
-};
-
 struct RowUpdateParams {
   const TsdfVolume::PixelBand* pixels;
   const float* depth;  ///< the records' depth_m alone, densely (fewer cache lines per gather)
+  const float* sigma;  ///< per pixel: the depth sigma the records' band and weight came from
   int width, height;
   bool carve;
+  bool rim_limit;  ///< whether the records' behind_limit_m is used (else +inf)
   float max_weight;
+  float truncation, sigma_scale, reference_sigma2;  ///< band = max(truncation, sigma_scale sigma), weight = clamp(reference_sigma2 / sigma^2)
   // projection
   float fx, fy, cx, cy;
   float min_depth;  ///< voxels nearer than this (camera z) are skipped
@@ -38,10 +29,11 @@ struct RowUpdateParams {
 /// Whether this CPU runs updateRowAvx2 (checked once).
 bool cpuHasAvx2();
 
-/// Projects the eight voxels of `row` (camera coordinates in p.X, p.Y, p.Z; the other members of
-/// `p` are not read) and updates them by TsdfVolume::integrate's rules; returns how many were
+/// Projects the eight voxels of `row` (camera coordinates start + k * step, summed one step at a
+/// time as the portable loop does) and updates them by TsdfVolume::integrate's rules; returns how many were
 /// updated and adds the carved ones to `carved`. Only call when cpuHasAvx2().
-int updateRowAvx2(const RowUpdateParams& params, const ProjectedRow& p, Voxel* row, std::int64_t& carved);
+int updateRowAvx2(const RowUpdateParams& params, const Eigen::Vector3f& start, const Eigen::Vector3f& step, Voxel* row,
+                  std::int64_t& carved);
 
 /// Smallest SDF of the block's voxels with weight (+inf: none), as TsdfVolume keeps it per block.
 /// (Signed zeros may come out either way; the summary is only compared with 0.)

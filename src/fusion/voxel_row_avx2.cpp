@@ -21,12 +21,34 @@ __attribute__((target("avx2"))) inline __m256 maskOf(__m256i m) { return _mm256_
 
 __attribute__((target("avx2"))) inline bool none(__m256 m) { return _mm256_movemask_ps(m) == 0; }
 
+/// Words 0, 2, 4, ... of the sixteen in a, b (pairs of floats de-interleaved), in order.
+__attribute__((target("avx2"))) inline __m256 evenLanes(__m256 a, __m256 b) {
+  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
+}
+/// Words 1, 3, 5, ...
+__attribute__((target("avx2"))) inline __m256 oddLanes(__m256 a, __m256 b) {
+  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
+}
+
 }  // namespace
 
-__attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, const ProjectedRow& p, Voxel* row,
-                                                  std::int64_t& carved) {
+__attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, const Eigen::Vector3f& start, const Eigen::Vector3f& step,
+                                                  Voxel* row, std::int64_t& carved) {
   // Projection, as the portable loop does it (division, not a reciprocal estimate).
-  const __m256 X = _mm256_load_ps(p.X), Y = _mm256_load_ps(p.Y), Z = _mm256_load_ps(p.Z);
+  // Camera coordinates start + k step by the portable loop's running sum: lane k takes k
+  // additions of the step, one lane more per round (adding 0 leaves a lane exact). Built in
+  // registers: loading a vector just stored by scalar code would stall store forwarding.
+  __m256 X = _mm256_set1_ps(start.x()), Y = _mm256_set1_ps(start.y()), Z = _mm256_set1_ps(start.z());
+  {
+    const __m256 sx = _mm256_set1_ps(step.x()), sy = _mm256_set1_ps(step.y()), sz = _mm256_set1_ps(step.z());
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (int k = 0; k < 7; ++k) {
+      const __m256 on = maskOf(_mm256_cmpgt_epi32(lane, _mm256_set1_epi32(k)));
+      X = _mm256_add_ps(X, _mm256_and_ps(sx, on));
+      Y = _mm256_add_ps(Y, _mm256_and_ps(sy, on));
+      Z = _mm256_add_ps(Z, _mm256_and_ps(sz, on));
+    }
+  }
   const __m256 iz = _mm256_div_ps(_mm256_set1_ps(1.0f), Z);
   const __m256 XN = _mm256_mul_ps(X, iz), YN = _mm256_mul_ps(Y, iz);
   const __m256 U = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(prm.fx), XN), _mm256_set1_ps(prm.cx));
@@ -42,14 +64,16 @@ __attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, co
   const __m256i nv = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_min_ps(_mm256_max_ps(V, _mm256_setzero_ps()), v_hi), half));
   const __m256i pixel = _mm256_and_si256(_mm256_castps_si256(live), _mm256_add_epi32(_mm256_mullo_epi32(nv, _mm256_set1_epi32(prm.width)), nu));
   const __m256 zero = _mm256_setzero_ps();
-  // PixelBand records are four floats: depth, band, weight, behind limit.
-  const float* records = reinterpret_cast<const float*>(prm.pixels);
-  const __m256i rec = _mm256_slli_epi32(pixel, 2);
-  // Gathered together (independent loads): the depth and the record fields used later.
+  // Depth and sigma from dense arrays; the band and the weight follow from the sigma as in the
+  // frame's pixel table (TsdfVolume::integrate), which saves two gathers.
   const __m256 d0 = _mm256_mask_i32gather_ps(zero, prm.depth, pixel, live, 4);
-  const __m256 band = _mm256_mask_i32gather_ps(zero, records + 1, rec, live, 4);
-  const __m256 w = _mm256_mask_i32gather_ps(zero, records + 2, rec, live, 4);
-  const __m256 behind = _mm256_mask_i32gather_ps(zero, records + 3, rec, live, 4);
+  const __m256 sigma = _mm256_mask_i32gather_ps(_mm256_set1_ps(1.0f), prm.sigma, pixel, live, 4);
+  const __m256 band = _mm256_max_ps(_mm256_mul_ps(_mm256_set1_ps(prm.sigma_scale), sigma), _mm256_set1_ps(prm.truncation));
+  const __m256 w = _mm256_min_ps(_mm256_max_ps(_mm256_div_ps(_mm256_set1_ps(prm.reference_sigma2), _mm256_mul_ps(sigma, sigma)),
+                                               _mm256_set1_ps(1.0f / Voxel::kWeightScale)),
+                                 _mm256_set1_ps(prm.max_weight));
+  const __m256 behind = prm.rim_limit ? _mm256_mask_i32gather_ps(zero, reinterpret_cast<const float*>(prm.pixels) + 3, _mm256_slli_epi32(pixel, 2), live, 4)
+                                      : _mm256_set1_ps(INFINITY);
   live = _mm256_and_ps(live, _mm256_cmp_ps(d0, d0, _CMP_EQ_OQ));
   const __m256 dz0 = _mm256_sub_ps(d0, Z);
   const __m256 neg_two_band = _mm256_mul_ps(_mm256_set1_ps(-2.0f), band);
@@ -62,8 +86,8 @@ __attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, co
   // weight | observations << 16.
   float* words = reinterpret_cast<float*>(row);
   const __m256 a = _mm256_loadu_ps(words), b = _mm256_loadu_ps(words + 8);
-  const __m256 sdf_old = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
-  const __m256i wo = _mm256_castpd_si256(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
+  const __m256 sdf_old = evenLanes(a, b);
+  const __m256i wo = _mm256_castps_si256(oddLanes(a, b));
   const __m256i weight_q = _mm256_and_si256(wo, _mm256_set1_epi32(0xFFFF));
   const __m256i observations = _mm256_srli_epi32(wo, 16);
   const __m256 has_weight = maskOf(_mm256_cmpgt_epi32(weight_q, _mm256_setzero_si256()));
@@ -86,10 +110,17 @@ __attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, co
     const __m256 gm = _mm256_and_ps(near, maskOf(inside));
     const __m256i i00 = _mm256_add_epi32(_mm256_mullo_epi32(iv, _mm256_set1_epi32(prm.width)), iu);
     const __m256i i01 = _mm256_add_epi32(i00, _mm256_set1_epi32(prm.width));
-    const __m256 d00 = _mm256_mask_i32gather_ps(zero, prm.depth, i00, gm, 4);
-    const __m256 d10 = _mm256_mask_i32gather_ps(zero, prm.depth + 1, i00, gm, 4);
-    const __m256 d01 = _mm256_mask_i32gather_ps(zero, prm.depth, i01, gm, 4);
-    const __m256 d11 = _mm256_mask_i32gather_ps(zero, prm.depth + 1, i01, gm, 4);
+    // Horizontal neighbours are adjacent: one 8-byte load per lane and row of the 2 x 2.
+    const __m256i gm_i = _mm256_castps_si256(gm);
+    const __m256d m_lo = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_castsi256_si128(gm_i)));
+    const __m256d m_hi = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_extracti128_si256(gm_i, 1)));
+    const double* pairs = reinterpret_cast<const double*>(prm.depth);  // read at float offsets (scale 4)
+    const __m256d zero_d = _mm256_setzero_pd();
+    const __m256 t0 = _mm256_castpd_ps(_mm256_mask_i32gather_pd(zero_d, pairs, _mm256_castsi256_si128(i00), m_lo, 4));
+    const __m256 t1 = _mm256_castpd_ps(_mm256_mask_i32gather_pd(zero_d, pairs, _mm256_extracti128_si256(i00, 1), m_hi, 4));
+    const __m256 b0 = _mm256_castpd_ps(_mm256_mask_i32gather_pd(zero_d, pairs, _mm256_castsi256_si128(i01), m_lo, 4));
+    const __m256 b1 = _mm256_castpd_ps(_mm256_mask_i32gather_pd(zero_d, pairs, _mm256_extracti128_si256(i01, 1), m_hi, 4));
+    const __m256 d00 = evenLanes(t0, t1), d10 = oddLanes(t0, t1), d01 = evenLanes(b0, b1), d11 = oddLanes(b0, b1);
     const __m256 lo = _mm256_min_ps(_mm256_min_ps(d00, d10), _mm256_min_ps(d01, d11));
     const __m256 hi = _mm256_max_ps(_mm256_max_ps(d00, d10), _mm256_max_ps(d01, d11));
     __m256 ok = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(d00, d00, _CMP_EQ_OQ), _mm256_cmp_ps(d10, d10, _CMP_EQ_OQ)),

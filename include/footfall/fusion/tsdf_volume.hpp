@@ -233,6 +233,7 @@ class TsdfVolume {
   std::vector<float> tile_max_depth_;
   std::vector<PixelBand> pixels_;  ///< per pixel of the current frame (integrate)
   std::vector<float> pixel_depth_;  ///< pixels_[i].depth_m, densely (the AVX2 kernel's gathers)
+  std::vector<float> pixel_sigma_;  ///< the sigma each pixel's band and weight came from (the AVX2 kernel)
   std::vector<float> behind_limit_;  ///< per pixel of the current frame: band behind the surface at most (rim_behind_factor)
   std::vector<float> rim_distance_px_;  ///< scratch of rimBehindLimits (kept: no per-frame allocation)
   Eigen::Vector3i super_dims_;
