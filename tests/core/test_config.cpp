@@ -72,6 +72,18 @@ TEST(Config, DataSetConfigFilesLoadAndChangeWhatTheySay) {
   EXPECT_NO_THROW(c.validate());
 }
 
+TEST(Config, FullResolutionSensorFileLoadsAndChangesWhatItSays) {
+  // configs/sensors/multisense-1024.yaml: the documented full-resolution stereo runs.
+  ConfigSources s;
+  s.files = {configDirectory() / "sensors" / "multisense-1024.yaml"};
+  const Config c = loadConfig(s);
+  EXPECT_EQ(c.sim.camera.width_px, 1024);
+  EXPECT_EQ(c.sim.camera.height_px, 1024);
+  EXPECT_EQ(c.stereo.num_disparities_px, 128);
+  EXPECT_DOUBLE_EQ(c.fusion.heightmap_max_crossing_step_voxels, 4.0);
+  EXPECT_NO_THROW(c.validate());
+}
+
 TEST(Config, RealtimeWalkPresetComesBeforeTheUsersFilesAndOverrides) {
   // `footfall walk --realtime` starts from configs/walk/realtime.yaml: the rim band limit and
   // camera tracking in the loop (sparse frames on the wall clock, docs/results/walking.md).
