@@ -502,19 +502,24 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       bool any = block_has_data_[s] != 0;
       const std::int64_t updated_before = updated;
       const Eigen::Vector3f dx = Rcw.col(0) * vs;
-      for (int lz = 0; lz < kBlock; ++lz)
-        for (int ly = 0; ly < kBlock; ++ly) {
-          const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
-          // The row's eight voxels: camera coordinates by one running sum (both paths), then the
-          // AVX2 kernel, or projection and a visit one by one; pixel = -1 where a voxel is
-          // behind the camera or off the image.
-          Voxel* row = block + (lz * kBlock + ly) * kBlock;
-          if (use_avx2) {
-            const int n = detail::updateRowAvx2(row_params, Rcw * p0 + tcw, dx, row, carved);
+      if (use_avx2) {
+        for (int lz = 0; lz < kBlock; ++lz)
+          for (int ly = 0; ly < kBlock; ly += 2) {
+            const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
+            const Eigen::Vector3f p1 = ((gb * kBlock + Eigen::Vector3i(0, ly + 1, lz)).cast<float>().array() + 0.5f).matrix() * vs;
+            Voxel* row = block + (lz * kBlock + ly) * kBlock;
+            const int n = detail::updateRowPairAvx2(row_params, Rcw * p0 + tcw, Rcw * p1 + tcw, dx, row, row + kBlock, carved);
             updated += n;
             any |= n > 0;
-            continue;
           }
+      }
+      for (int lz = 0; lz < kBlock && !use_avx2; ++lz)
+        for (int ly = 0; ly < kBlock; ++ly) {
+          const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
+          // The row's eight voxels: camera coordinates by one running sum (as the AVX2 kernel
+          // does, two rows at a time, above), projection, then a visit one by one; pixel = -1
+          // where a voxel is behind the camera or off the image.
+          Voxel* row = block + (lz * kBlock + ly) * kBlock;
           float X[kBlock], Y[kBlock], Z[kBlock], XN[kBlock], YN[kBlock], U[kBlock], V[kBlock];
           int pixel[kBlock];
           {

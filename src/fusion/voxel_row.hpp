@@ -29,11 +29,12 @@ struct RowUpdateParams {
 /// Whether this CPU runs updateRowAvx2 (checked once).
 bool cpuHasAvx2();
 
-/// Projects the eight voxels of `row` (camera coordinates start + k * step, summed one step at a
-/// time as the portable loop does) and updates them by TsdfVolume::integrate's rules; returns how many were
-/// updated and adds the carved ones to `carved`. Only call when cpuHasAvx2().
-int updateRowAvx2(const RowUpdateParams& params, const Eigen::Vector3f& start, const Eigen::Vector3f& step, Voxel* row,
-                  std::int64_t& carved);
+/// Projects the eight voxels of each of two rows (camera coordinates start + k * step, summed one
+/// step at a time as the portable loop does) and updates them by TsdfVolume::integrate's rules;
+/// returns how many were updated and adds the carved ones to `carved`. Only call when
+/// cpuHasAvx2().
+int updateRowPairAvx2(const RowUpdateParams& params, const Eigen::Vector3f& start0, const Eigen::Vector3f& start1,
+                      const Eigen::Vector3f& step, Voxel* row0, Voxel* row1, std::int64_t& carved);
 
 /// Smallest SDF of the block's voxels with weight (+inf: none), as TsdfVolume keeps it per block.
 /// (Signed zeros may come out either way; the summary is only compared with 0.)

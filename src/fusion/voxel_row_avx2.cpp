@@ -30,10 +30,14 @@ __attribute__((target("avx2"))) inline __m256 oddLanes(__m256 a, __m256 b) {
   return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
 }
 
-}  // namespace
+/// The first half of a row's update: projection and the gathers of depth and sigma. Split from
+/// the rest so that two rows' gathers are in flight together (their latency is what a row costs).
+struct RowFront {
+  __m256 Z, XN, YN, U, V, live, d0, sigma;
+  __m256i pixel;
+};
 
-__attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, const Eigen::Vector3f& start, const Eigen::Vector3f& step,
-                                                  Voxel* row, std::int64_t& carved) {
+__attribute__((target("avx2"))) inline RowFront rowFront(const RowUpdateParams& prm, const Eigen::Vector3f& start, const Eigen::Vector3f& step) {
   // Projection, as the portable loop does it (division, not a reciprocal estimate).
   // Camera coordinates start + k step by the portable loop's running sum: lane k takes k
   // additions of the step, one lane more per round (adding 0 leaves a lane exact). Built in
@@ -54,20 +58,29 @@ __attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, co
   const __m256 U = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(prm.fx), XN), _mm256_set1_ps(prm.cx));
   const __m256 V = _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(prm.fy), YN), _mm256_set1_ps(prm.cy));
   const __m256 u_hi = _mm256_set1_ps(prm.u_hi), v_hi = _mm256_set1_ps(prm.v_hi), minus_half = _mm256_set1_ps(-0.5f);
-  __m256 live = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(Z, _mm256_set1_ps(prm.min_depth), _CMP_GE_OQ), _mm256_cmp_ps(U, minus_half, _CMP_GT_OQ)),
+  const __m256 live0 = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(Z, _mm256_set1_ps(prm.min_depth), _CMP_GE_OQ), _mm256_cmp_ps(U, minus_half, _CMP_GT_OQ)),
                               _mm256_and_ps(_mm256_cmp_ps(V, minus_half, _CMP_GT_OQ),
                                             _mm256_and_ps(_mm256_cmp_ps(U, u_hi, _CMP_LT_OQ), _mm256_cmp_ps(V, v_hi, _CMP_LT_OQ))));
-  if (none(live)) return 0;
   // Nearest pixel (u, v > -0.5 on the live lanes, so truncating u + 0.5 rounds).
   const __m256 half = _mm256_set1_ps(0.5f);
   const __m256i nu = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_min_ps(_mm256_max_ps(U, _mm256_setzero_ps()), u_hi), half));
   const __m256i nv = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_min_ps(_mm256_max_ps(V, _mm256_setzero_ps()), v_hi), half));
-  const __m256i pixel = _mm256_and_si256(_mm256_castps_si256(live), _mm256_add_epi32(_mm256_mullo_epi32(nv, _mm256_set1_epi32(prm.width)), nu));
+  const __m256i pixel = _mm256_and_si256(_mm256_castps_si256(live0), _mm256_add_epi32(_mm256_mullo_epi32(nv, _mm256_set1_epi32(prm.width)), nu));
   const __m256 zero = _mm256_setzero_ps();
   // Depth and sigma from dense arrays; the band and the weight follow from the sigma as in the
   // frame's pixel table (TsdfVolume::integrate), which saves two gathers.
-  const __m256 d0 = _mm256_mask_i32gather_ps(zero, prm.depth, pixel, live, 4);
-  const __m256 sigma = _mm256_mask_i32gather_ps(_mm256_set1_ps(1.0f), prm.sigma, pixel, live, 4);
+  const __m256 d0 = _mm256_mask_i32gather_ps(zero, prm.depth, pixel, live0, 4);
+  const __m256 sigma = _mm256_mask_i32gather_ps(_mm256_set1_ps(1.0f), prm.sigma, pixel, live0, 4);
+  return RowFront{Z, XN, YN, U, V, live0, d0, sigma, pixel};
+}
+
+/// The rest of a row's update (TsdfVolume::integrate's rules); returns the voxels updated.
+__attribute__((target("avx2"))) inline int rowBack(const RowUpdateParams& prm, const RowFront& f, Voxel* row, std::int64_t& carved) {
+  const __m256 Z = f.Z, XN = f.XN, YN = f.YN, U = f.U, V = f.V, d0 = f.d0, sigma = f.sigma;
+  const __m256i pixel = f.pixel;
+  __m256 live = f.live;
+  if (none(live)) return 0;
+  const __m256 zero = _mm256_setzero_ps();
   const __m256 band = _mm256_max_ps(_mm256_mul_ps(_mm256_set1_ps(prm.sigma_scale), sigma), _mm256_set1_ps(prm.truncation));
   const __m256 w = _mm256_min_ps(_mm256_max_ps(_mm256_div_ps(_mm256_set1_ps(prm.reference_sigma2), _mm256_mul_ps(sigma, sigma)),
                                                _mm256_set1_ps(1.0f / Voxel::kWeightScale)),
@@ -167,6 +180,14 @@ __attribute__((target("avx2"))) int updateRowAvx2(const RowUpdateParams& prm, co
   _mm256_storeu_ps(words + 8, _mm256_permute2f128_ps(lo_pairs, hi_pairs, 0x31));
   carved += __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(carve_lanes)));
   return __builtin_popcount(static_cast<unsigned>(updated_mask));
+}
+
+}  // namespace
+
+__attribute__((target("avx2"))) int updateRowPairAvx2(const RowUpdateParams& prm, const Eigen::Vector3f& start0, const Eigen::Vector3f& start1,
+                                                      const Eigen::Vector3f& step, Voxel* row0, Voxel* row1, std::int64_t& carved) {
+  const RowFront f0 = rowFront(prm, start0, step), f1 = rowFront(prm, start1, step);
+  return rowBack(prm, f0, row0, carved) + rowBack(prm, f1, row1, carved);
 }
 
 __attribute__((target("avx2"))) float blockMinSdfAvx2(const Voxel* block) {
