@@ -34,6 +34,14 @@ fusion::FusionFrame frameAt(const fusion::FusionBenchScene& scene, std::size_t i
   return f;
 }
 
+/// Fuses the whole sequence once into a volume placed where the pipeline puts the window
+/// (ahead of the camera, below it).
+void fuseSequence(const fusion::FusionBenchScene& scene, fusion::TsdfVolume& volume) {
+  const fusion::FusionConfig& c = volume.config();
+  volume.centreOn(scene.T_world_camera[scene.T_world_camera.size() / 2].translation() + Eigen::Vector3d(c.window_ahead_m, 0, c.window_height_offset_m));
+  for (std::size_t i = 0; i < scene.depth_m.size(); ++i) volume.integrate(frameAt(scene, i), scene.T_world_camera[i]);
+}
+
 void BM_Integrate(benchmark::State& state) {
   const fusion::FusionBenchScene& scene = benchScene();
   fusion::FusionConfig config;
@@ -46,9 +54,7 @@ void BM_Integrate(benchmark::State& state) {
     state.SkipWithError("this CPU has no AVX2");
     return;
   }
-  // Where the pipeline puts the window for the sequence: ahead of the camera, below it.
-  volume.centreOn(scene.T_world_camera[scene.T_world_camera.size() / 2].translation() + Eigen::Vector3d(config.window_ahead_m, 0, config.window_height_offset_m));
-  for (std::size_t i = 0; i < scene.depth_m.size(); ++i) volume.integrate(frameAt(scene, i), scene.T_world_camera[i]);
+  fuseSequence(scene, volume);
   std::size_t i = 0;
   std::int64_t updated = 0;
   for (auto _ : state) {
@@ -67,8 +73,7 @@ void BM_Raycast(benchmark::State& state) {
   config.truncation_m = 0.04;
   config.threads = static_cast<int>(state.range(0));
   fusion::TsdfVolume volume(config);
-  volume.centreOn(scene.T_world_camera[scene.T_world_camera.size() / 2].translation() + Eigen::Vector3d(config.window_ahead_m, 0, config.window_height_offset_m));
-  for (std::size_t i = 0; i < scene.depth_m.size(); ++i) volume.integrate(frameAt(scene, i), scene.T_world_camera[i]);
+  fuseSequence(scene, volume);
   const PinholeCamera model_camera = scene.camera.scaled(0.5);
   fusion::RaycastOptions options = fusion::RaycastOptions::fromConfig(config);
   options.min_observations = 1;  // as the pipeline's tracking model

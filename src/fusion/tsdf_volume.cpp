@@ -486,8 +486,10 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
   const PixelBand* pixels = pixels_.data();
   const int width = cam.width, height = cam.height;
   const bool use_avx2 = usesSimd();
-  const detail::RowUpdateParams row_params{pixels, pixel_depth_.data(), pixel_sigma_.data(), width, height, carve, rim_limit, max_w, trunc,
+#if FOOTFALL_FUSION_AVX2
+  const detail::RowUpdateParams row_params{pixel_depth_.data(), pixel_sigma_.data(), behind_limit, width, height, carve, max_w, trunc,
                                            sigma_scale, sref2, fx, fy, cx, cy, dmin, u_hi, v_hi};
+#endif
   std::atomic<int> next{0};
   std::fill(worker_updates_.begin(), worker_updates_.end(), 0);
   std::fill(worker_carved_.begin(), worker_carved_.end(), 0);
@@ -502,6 +504,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       bool any = block_has_data_[s] != 0;
       const std::int64_t updated_before = updated;
       const Eigen::Vector3f dx = Rcw.col(0) * vs;
+#if FOOTFALL_FUSION_AVX2
       if (use_avx2) {
         for (int lz = 0; lz < kBlock; ++lz)
           for (int ly = 0; ly < kBlock; ly += 2) {
@@ -513,6 +516,7 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
             any |= n > 0;
           }
       }
+#endif
       for (int lz = 0; lz < kBlock && !use_avx2; ++lz)
         for (int ly = 0; ly < kBlock; ++ly) {
           const Eigen::Vector3f p0 = ((gb * kBlock + Eigen::Vector3i(0, ly, lz)).cast<float>().array() + 0.5f).matrix() * vs;
@@ -582,9 +586,10 @@ IntegrationStats TsdfVolume::integrate(const FusionFrame& frame, const Eigen::Is
       if (updated == updated_before) continue;  // nothing changed: the block's summary holds
       block_has_data_[s] = any ? 1 : 0;
       float min_sdf = INFINITY;
-      if (any && use_avx2) {
-        min_sdf = detail::blockMinSdfAvx2(block);
-      } else if (any) {
+#if FOOTFALL_FUSION_AVX2
+      if (any && use_avx2) min_sdf = detail::blockMinSdfAvx2(block);
+#endif
+      if (any && !use_avx2) {
         for (int k = 0; k < kBlockVoxels; ++k)
           if (block[k].weight_q > 0) min_sdf = std::min(min_sdf, block[k].sdf_m);
       }

@@ -1,23 +1,29 @@
 #pragma once
-// Private to the fusion module: the per-voxel update of TsdfVolume::integrate for one block row
-// of eight voxels, after their projection. The portable loop lives in tsdf_volume.cpp; this is
-// its AVX2 twin, chosen at run time, which does the same float operations in the same order
-// per lane, so both give the same volume bit for bit.
+// Private to the fusion module: the per-voxel update of TsdfVolume::integrate for block rows of
+// eight voxels. The portable loop lives in tsdf_volume.cpp; this is its AVX2 twin, chosen at run
+// time, which does the same float operations in the same order per lane, so both give the same
+// volume bit for bit. Built on x86 only (FOOTFALL_FUSION_AVX2; -DFOOTFALL_NO_AVX2 leaves it out);
+// elsewhere the portable loop runs.
 #include <cstdint>
 
 #include <Eigen/Core>
 
 #include "footfall/fusion/tsdf_volume.hpp"
 
+#if (defined(__x86_64__) || defined(__i386__)) && !defined(FOOTFALL_NO_AVX2)
+#define FOOTFALL_FUSION_AVX2 1
+#else
+#define FOOTFALL_FUSION_AVX2 0
+#endif
+
 namespace footfall::fusion::detail {
 
 struct RowUpdateParams {
-  const TsdfVolume::PixelBand* pixels;
-  const float* depth;  ///< the records' depth_m alone, densely (fewer cache lines per gather)
-  const float* sigma;  ///< per pixel: the depth sigma the records' band and weight came from
+  const float* depth;  ///< per pixel: depth (NaN where invalid), as in the frame's pixel table
+  const float* sigma;  ///< per pixel: the depth sigma the table's band and weight came from
+  const float* behind_limit;  ///< per pixel: the rim band limit; nullptr when off (+inf)
   int width, height;
   bool carve;
-  bool rim_limit;  ///< whether the records' behind_limit_m is used (else +inf)
   float max_weight;
   float truncation, sigma_scale, reference_sigma2;  ///< band = max(truncation, sigma_scale sigma), weight = clamp(reference_sigma2 / sigma^2)
   // projection
@@ -26,7 +32,8 @@ struct RowUpdateParams {
   float u_hi, v_hi;  ///< width - 0.5, height - 0.5
 };
 
-/// Whether this CPU runs updateRowAvx2 (checked once).
+#if FOOTFALL_FUSION_AVX2
+/// Whether this CPU runs the kernels below (checked once).
 bool cpuHasAvx2();
 
 /// Projects the eight voxels of each of two rows (camera coordinates start + k * step, summed one
@@ -39,5 +46,8 @@ int updateRowPairAvx2(const RowUpdateParams& params, const Eigen::Vector3f& star
 /// Smallest SDF of the block's voxels with weight (+inf: none), as TsdfVolume keeps it per block.
 /// (Signed zeros may come out either way; the summary is only compared with 0.)
 float blockMinSdfAvx2(const Voxel* block);
+#else
+inline bool cpuHasAvx2() { return false; }
+#endif
 
 }  // namespace footfall::fusion::detail

@@ -1,12 +1,14 @@
+#include "voxel_row.hpp"
+
+#if FOOTFALL_FUSION_AVX2
+
 #include <immintrin.h>
 
 #include <cmath>
 
-#include "voxel_row.hpp"
-
-// The project builds for baseline x86-64; only this function is compiled for AVX2 (without FMA:
-// a fused multiply-add rounds once where the portable loop rounds twice, and the two paths must
-// agree bit for bit).
+// The project builds for baseline x86-64; only these functions are compiled for AVX2 (without
+// FMA: a fused multiply-add rounds once where the portable loop rounds twice, and the two paths
+// must agree bit for bit).
 
 namespace footfall::fusion::detail {
 
@@ -85,8 +87,7 @@ __attribute__((target("avx2"))) inline int rowBack(const RowUpdateParams& prm, c
   const __m256 w = _mm256_min_ps(_mm256_max_ps(_mm256_div_ps(_mm256_set1_ps(prm.reference_sigma2), _mm256_mul_ps(sigma, sigma)),
                                                _mm256_set1_ps(1.0f / Voxel::kWeightScale)),
                                  _mm256_set1_ps(prm.max_weight));
-  const __m256 behind = prm.rim_limit ? _mm256_mask_i32gather_ps(zero, reinterpret_cast<const float*>(prm.pixels) + 3, _mm256_slli_epi32(pixel, 2), live, 4)
-                                      : _mm256_set1_ps(INFINITY);
+  const __m256 behind = prm.behind_limit ? _mm256_mask_i32gather_ps(zero, prm.behind_limit, pixel, live, 4) : _mm256_set1_ps(INFINITY);
   live = _mm256_and_ps(live, _mm256_cmp_ps(d0, d0, _CMP_EQ_OQ));
   const __m256 dz0 = _mm256_sub_ps(d0, Z);
   const __m256 neg_two_band = _mm256_mul_ps(_mm256_set1_ps(-2.0f), band);
@@ -206,3 +207,5 @@ __attribute__((target("avx2"))) float blockMinSdfAvx2(const Voxel* block) {
 }
 
 }  // namespace footfall::fusion::detail
+
+#endif  // FOOTFALL_FUSION_AVX2
