@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 
 #include "footfall/core/error.hpp"
 #include "footfall/fusion/rim_limit.hpp"
@@ -48,6 +49,10 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   }
   origin_block_.setZero();
   ring_offset_.setZero();
+  if (double(blockCount()) * kBlockVoxels > double(std::numeric_limits<std::int32_t>::max()))
+    fail(ErrorCategory::Config, "fusion: a window of {}x{}x{} blocks holds more voxels than 32-bit indices address; use larger voxels or a smaller fusion.volume_size_m",
+         blocks_.x(), blocks_.y(), blocks_.z());
+  updateAxisAddressing();
   voxels_.assign(std::size_t(blockCount()) * kBlockVoxels, Voxel{});
   block_has_data_.assign(blockCount(), 0);
   block_min_sdf_.assign(blockCount(), INFINITY);
@@ -140,7 +145,28 @@ void TsdfVolume::moveTo(const Eigen::Vector3i& origin_voxel) {
     }
   origin_block_ = nb;
   for (int a = 0; a < 3; ++a) ring_offset_[a] = floorMod(nb[a], blocks_[a]);
+  updateAxisAddressing();
   updateOccupancySummary();
+}
+
+void TsdfVolume::updateAxisAddressing() {
+  // Storage block (sz * BY + sy) * BX + sx with s = (window-relative block + ring offset) mod
+  // blocks, and voxel offset ((z & 7) * 8 + (y & 7)) * 8 + (x & 7) inside it: both sums of one
+  // term per axis.
+  const std::int32_t block_stride[3] = {1, blocks_.x(), blocks_.x() * blocks_.y()};
+  const std::int32_t voxel_stride[3] = {1, kBlock, kBlock * kBlock};
+  for (int a = 0; a < 3; ++a) {
+    auto& block = axis_addressing_.block[a];
+    auto& voxel = axis_addressing_.voxel[a];
+    block.resize(blocks_[a]);
+    voxel.resize(std::size_t(blocks_[a]) * kBlock);
+    for (int b = 0; b < blocks_[a]; ++b) {
+      int slot = b + ring_offset_[a];
+      if (slot >= blocks_[a]) slot -= blocks_[a];
+      block[b] = slot * block_stride[a];
+      for (int i = 0; i < kBlock; ++i) voxel[std::size_t(b) * kBlock + i] = block[b] * kBlockVoxels + i * voxel_stride[a];
+    }
+  }
 }
 
 void TsdfVolume::centreOn(const Eigen::Vector3d& c) {

@@ -6,6 +6,7 @@
 // global lattice has its centre at ((i, j, k) + 0.5) * voxel_size in the tracking frame C:W,
 // whose z axis is up.
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -179,6 +180,17 @@ class TsdfVolume {
            static_cast<unsigned>(gbz - origin_block_.z()) < static_cast<unsigned>(blocks_.z());
   }
   Eigen::Vector3i globalBlockOfStorage(int storage_block) const;
+  /// Storage addressing split per axis. Block-major storage with a ring offset per axis is
+  /// separable, so window-relative voxel (x, y, z) is voxelData()[voxel[0][x] + voxel[1][y] +
+  /// voxel[2][z]] and window-relative block (bx, by, bz) is storage block block[0][bx] +
+  /// block[1][by] + block[2][bz]: hot loops add three table entries instead of wrapping and
+  /// multiplying. Rebuilt when the window moves.
+  struct AxisAddressing {
+    std::array<std::vector<std::int32_t>, 3> voxel;
+    std::array<std::vector<std::int32_t>, 3> block;
+  };
+  const AxisAddressing& axisAddressing() const { return axis_addressing_; }
+  const Voxel* voxelData() const { return voxels_.data(); }
   const Voxel* blockData(int storage_block) const { return voxels_.data() + std::size_t(storage_block) * kBlockVoxels; }
   bool storageBlockHasData(int storage_block) const { return block_has_data_[storage_block] != 0; }
   float storageBlockMinSdf(int storage_block) const { return block_min_sdf_[storage_block]; }
@@ -194,6 +206,7 @@ class TsdfVolume {
     return std::size_t(floorModPos(gy, blocks_.y() * kBlock)) * std::size_t(blocks_.x() * kBlock) + std::size_t(floorModPos(gx, blocks_.x() * kBlock));
   }
   void updateOccupancySummary();
+  void updateAxisAddressing();
   /// Marks (into `list`) the blocks the segment a -> b (block units) passes through; safe to
   /// call from several workers at once (the stamps are claimed atomically).
   void markBlocksAlong(const Eigen::Vector3d& a_blocks, const Eigen::Vector3d& b_blocks, std::vector<int>& list);
@@ -218,6 +231,7 @@ class TsdfVolume {
   Eigen::Vector3i origin_block_;  ///< global block index of the window's min corner
   Eigen::Vector3i ring_offset_;   ///< floorMod(origin_block_, blocks_): storage slot of the min corner
   std::vector<Voxel> voxels_;
+  AxisAddressing axis_addressing_;
   std::vector<std::uint8_t> block_has_data_;
   std::vector<float> block_min_sdf_;  ///< per storage block, +inf when empty
   std::vector<std::uint32_t> block_stamp_;
