@@ -5,7 +5,7 @@
 //    (cyclically) into that volume, so both see the same frames in the same order and states.
 //    Args: simd (0 portable, 1 AVX2 where the CPU has it), threads.
 //  - BM_Raycast: the tracking model's raycast (256x256) of the fused volume from each frame's
-//    pose in turn. Arg: threads.
+//    pose in turn, the scalar march against eight rays per AVX2 register. Args: simd, threads.
 //
 //   build/bench/bench_fusion_stages [--benchmark_repetitions=N]
 #include <benchmark/benchmark.h>
@@ -71,8 +71,13 @@ void BM_Raycast(benchmark::State& state) {
   fusion::FusionConfig config;
   config.voxel_size_m = 0.01;
   config.truncation_m = 0.04;
-  config.threads = static_cast<int>(state.range(0));
+  config.simd = state.range(0) != 0;
+  config.threads = static_cast<int>(state.range(1));
   fusion::TsdfVolume volume(config);
+  if (config.simd && !volume.usesSimd()) {
+    state.SkipWithError("this CPU has no AVX2");
+    return;
+  }
   fuseSequence(scene, volume);
   const PinholeCamera model_camera = scene.camera.scaled(0.5);
   fusion::RaycastOptions options = fusion::RaycastOptions::fromConfig(config);
@@ -87,7 +92,7 @@ void BM_Raycast(benchmark::State& state) {
   }
   state.counters["valid_pixels_per_frame"] = benchmark::Counter(double(valid) / double(state.iterations()));
 }
-BENCHMARK(BM_Raycast)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Raycast)->ArgNames({"simd", "threads"})->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "floor_to_int.hpp"
+#include "ray_march.hpp"
 
 namespace footfall::fusion {
 
@@ -16,6 +17,7 @@ RaycastOptions RaycastOptions::fromConfig(const FusionConfig& config) {
   o.min_weight = config.min_weight;
   o.min_observations = config.min_observations;
   o.unknown_step_m = std::max(0.5 * config.truncation_m, config.voxel_size_m);
+  o.simd = config.simd;
   return o;
 }
 
@@ -35,15 +37,16 @@ int RaycastImages::validCount() const {
 
 namespace {
 
-/// Ray parameter interval [t0, t1] inside the box [lo, hi]; false if the ray misses.
-bool clipToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
-               double& t0, double& t1) {
+/// Ray parameter interval [t0, t1] inside the box [lo, hi]; false if the ray misses. inv_d is
+/// 1 / d per axis (unused where d is 0 to 1e-12).
+bool clipToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& inv_d, const Eigen::Vector3d& lo,
+               const Eigen::Vector3d& hi, double& t0, double& t1) {
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-12) {
       if (o[a] < lo[a] || o[a] > hi[a]) return false;
       continue;
     }
-    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    double ta = (lo[a] - o[a]) * inv_d[a], tb = (hi[a] - o[a]) * inv_d[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -63,6 +66,7 @@ struct MarchGrid {
   float vs, inv_vs;
   float min_q;
   int min_obs;
+  int min_w_int;
 
   MarchGrid(const TsdfVolume& vol, float min_q_, int min_obs_)
       : voxels(vol.voxelData()),
@@ -78,7 +82,8 @@ struct MarchGrid {
         vs(static_cast<float>(vol.voxelSize())),
         inv_vs(static_cast<float>(1.0 / vol.voxelSize())),
         min_q(min_q_),
-        min_obs(min_obs_) {}
+        min_obs(min_obs_),
+        min_w_int(static_cast<int>(std::clamp(std::ceil(double(min_q_)), 1.0, 65536.0))) {}
 
   const Voxel& voxelRel(int x, int y, int z) const { return voxels[std::ptrdiff_t(vx[x]) + vy[y] + vz[z]]; }
   int storageBlockRel(int block_x, int block_y, int block_z) const { return bx[block_x] + by[block_y] + bz[block_z]; }
@@ -86,7 +91,9 @@ struct MarchGrid {
     return static_cast<unsigned>(x) < static_cast<unsigned>(nvx) && static_cast<unsigned>(y) < static_cast<unsigned>(nvy) &&
            static_cast<unsigned>(z) < static_cast<unsigned>(nvz);
   }
-  bool usable(const Voxel& v) const { return TsdfVolume::usable(v, min_q, min_obs); }
+  /// TsdfVolume::usable with integer thresholds (weight_q is an integer: w > 0 and w >= min_q
+  /// is w >= max(1, ceil(min_q))).
+  bool usable(const Voxel& v) const { return (v.weight_q >= min_w_int) & (v.observations >= min_obs); }
 
   /// Trilinear blend of the eight corner SDFs c[k] (k = x + 2 y + 4 z) at fractions (tx, ty, tz).
   static float blend(const float* c, float tx, float ty, float tz) {
@@ -219,11 +226,12 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     if (!any_data) return false;
     const Eigen::Vector3d ray_cam = camera.ray(u, v);
     const double ray_len = ray_cam.norm();
-    const Eigen::Vector3d dir = R * (ray_cam / ray_len);
+    const Eigen::Vector3d dir = R * (ray_cam * (1.0 / ray_len));
+    const Eigen::Vector3d inv_dir = dir.cwiseInverse();
     double t0d = options.min_depth_m * ray_len, t1d = options.max_depth_m * ray_len;
-    if (!clipToBox(origin, dir, lo, hi, t0d, t1d)) return false;
+    if (!clipToBox(origin, dir, inv_dir, lo, hi, t0d, t1d)) return false;
     double t_data0 = t0d, t_data1 = t1d;
-    if (!clipToBox(origin, dir, data_box_lo, data_box_hi, t_data0, t_data1)) return false;
+    if (!clipToBox(origin, dir, inv_dir, data_box_lo, data_box_hi, t_data0, t_data1)) return false;
     r.dir = dir;
     r.ray_len = ray_len;
     r.idx = idx;
@@ -245,6 +253,29 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     r.no_skip_until = -1;
     r.surface_block = Eigen::Vector3i::Constant(-1);
     return true;
+  };
+
+  // The surface between the + sample at r.prev_t and the - sample at r.t (SDF sdf): refined
+  // linearly, with its normal; written unless it faces away or its normal is undefined.
+  auto finishCrossing = [&](const Ray& r, float sdf) {
+    const Eigen::Vector3f& d = r.d;
+    float s_prev = r.prev_sdf;
+    if (!r.prev_tri) {
+      const Eigen::Vector3f pp = o_rel + r.prev_t * d;
+      float sv;
+      if (grid.sample(pp.x(), pp.y(), pp.z(), sv) && sv > 0) s_prev = sv;
+    }
+    const float th = r.prev_t + (r.t - r.prev_t) * s_prev / (s_prev - sdf);
+    const Eigen::Vector3f ph = o_rel + th * d;
+    // Normal: central differences of the trilinear SDF (points into free space).
+    Eigen::Vector3f grad;
+    if (!grid.gradient(ph.x(), ph.y(), ph.z(), grad)) return;
+    if (grad.norm() < 1e-9f) return;
+    const Eigen::Vector3f n = grad.normalized();
+    if (n.dot(d) >= 0) return;  // back face
+    out.depth_m[r.idx] = static_cast<float>(th / r.ray_len);
+    out.vertex_world[r.idx] = (origin + static_cast<double>(th) * r.dir).cast<float>();
+    out.normal_world[r.idx] = n;
   };
 
   // One iteration of the march; false once the ray is finished (surface written, or none).
@@ -303,23 +334,7 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
       }
     }
     if (r.prev_valid && r.prev_sdf > 0 && sdf <= 0) {
-      float s_prev = r.prev_sdf;
-      if (!r.prev_tri) {
-        const Eigen::Vector3f pp = o_rel + r.prev_t * d;
-        float sv;
-        if (grid.sample(pp.x(), pp.y(), pp.z(), sv) && sv > 0) s_prev = sv;
-      }
-      const float th = r.prev_t + (t - r.prev_t) * s_prev / (s_prev - sdf);
-      const Eigen::Vector3f ph = o_rel + th * d;
-      // Normal: central differences of the trilinear SDF (points into free space).
-      Eigen::Vector3f grad;
-      if (!grid.gradient(ph.x(), ph.y(), ph.z(), grad)) return false;
-      if (grad.norm() < 1e-9f) return false;
-      const Eigen::Vector3f n = grad.normalized();
-      if (n.dot(d) >= 0) return false;  // back face
-      out.depth_m[r.idx] = static_cast<float>(th / r.ray_len);
-      out.vertex_world[r.idx] = (origin + static_cast<double>(th) * r.dir).cast<float>();
-      out.normal_world[r.idx] = n;
+      finishCrossing(r, sdf);
       return false;
     }
     r.prev_valid = true;
@@ -353,6 +368,64 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
         }
     }
   };
+#if FOOTFALL_FUSION_AVX2
+  // Eight rays per AVX2 register: a lane whose ray ends is refilled with the tile's next ray.
+  const Eigen::Vector3i ring = volume.ringOffset(), blocks = volume.blocksPerAxis(), supers = volume.superblocksPerAxis();
+  const detail::MarchVolume march_volume{volume.voxelData(), volume.superblockStateData(), volume.blockMinSdfData(),
+                                         grid.nvx, grid.nvy, grid.nvz, blocks.x(), blocks.y(), blocks.z(), ring.x(), ring.y(), ring.z(),
+                                         supers.x(), supers.y(), grid.vs, grid.inv_vs, grid.min_q, grid.min_obs, unknown_step,
+                                         o_rel.x(), o_rel.y(), o_rel.z()};
+  auto workSimd = [&](int) {
+    detail::MarchLanes lanes;
+    Ray rays[8];
+    auto load = [&](int k) {
+      const Ray& r = rays[k];
+      lanes.t[k] = r.t, lanes.t0[k] = r.t0, lanes.t1[k] = r.t1;
+      lanes.dx[k] = r.d.x(), lanes.dy[k] = r.d.y(), lanes.dz[k] = r.d.z();
+      lanes.inv_dx[k] = r.inv_d.x(), lanes.inv_dy[k] = r.inv_d.y(), lanes.inv_dz[k] = r.inv_d.z();
+      lanes.prev_t[k] = r.prev_t, lanes.prev_sdf[k] = r.prev_sdf, lanes.no_skip_until[k] = r.no_skip_until;
+      lanes.live[k] = -1;
+      lanes.prev_valid[k] = -int(r.prev_valid), lanes.prev_tri[k] = -int(r.prev_tri), lanes.after_free[k] = -int(r.after_free);
+    };
+    for (;;) {
+      const int tile = next_tile.fetch_add(1, std::memory_order_relaxed);
+      if (tile >= tiles) break;
+      const int u0 = (tile % tiles_x) * kTile, v0 = (tile / tiles_x) * kTile;
+      const int tw = std::min(camera.width, u0 + kTile) - u0, pixels = tw * (std::min(camera.height, v0 + kTile) - v0);
+      int next = 0, live = 0;
+      // Puts the tile's next ray that may meet data into lane k (or marks the lane empty).
+      auto refill = [&](int k) {
+        while (next < pixels) {
+          const int i = next++;
+          if (start(u0 + i % tw, v0 + i / tw, rays[k])) {
+            load(k);
+            return true;
+          }
+        }
+        lanes.live[k] = 0;
+        return false;
+      };
+      for (int k = 0; k < 8; ++k) live += refill(k);
+      while (live > 0) {
+        unsigned crossings = 0;
+        unsigned finished = detail::marchLanesAvx2(march_volume, lanes, 1 << 20, crossings);
+        for (; finished != 0; finished &= finished - 1) {
+          const int k = __builtin_ctz(finished);
+          if (crossings >> k & 1) {
+            Ray& r = rays[k];
+            r.t = lanes.t[k], r.prev_t = lanes.prev_t[k], r.prev_sdf = lanes.prev_sdf[k], r.prev_tri = lanes.prev_tri[k] != 0;
+            finishCrossing(r, lanes.hit_sdf[k]);
+          }
+          live -= !refill(k);
+        }
+      }
+    }
+  };
+  if (options.simd && detail::cpuHasAvx2()) {
+    volume.workers().forEachWorker(workSimd);
+    return;
+  }
+#endif
   volume.workers().forEachWorker(work);
 }
 

@@ -61,7 +61,7 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   column_stamp_.assign(column_seen_.size(), 0u);
   active_.reserve(blockCount());
   for (int a = 0; a < 3; ++a) super_dims_[a] = (blocks_[a] + kSuper - 1) / kSuper;
-  super_state_.assign(std::size_t(super_dims_.prod()), kSuperEmpty);
+  super_state_.assign(std::size_t(super_dims_.prod()) + 3, kSuperEmpty);  // + padding, see superblockStateData()
   updateOccupancySummary();
   pool_ = std::make_unique<WorkerPool>(config_.threads);
   worker_updates_.assign(pool_->threads(), 0);

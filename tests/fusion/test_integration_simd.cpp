@@ -128,5 +128,68 @@ TEST(TsdfSimd, SameVolumeWithoutCarvingAndWithTheRimLimit) {
   expectSameVolumes(c);
 }
 
+/// The raycast's AVX2 march (eight rays per register) against the scalar march: the same depth,
+/// vertex and normal images bit for bit, over a window that has moved (non-zero ring offsets),
+/// from views that start inside and outside the window, graze box sides, look up at back faces
+/// and run off the window's edge, at sizes that leave partial pixel tiles.
+TEST(RaycastSimd, SameImagesAsTheScalarMarch) {
+  FusionConfig c;
+  c.volume_size_m = {2.56, 2.56, 0.64};
+  c.max_weight = 20;
+  c.simd = false;
+  TsdfVolume vol(c);
+  vol.centreOn({0.2, 0, 0.2});
+  integrateSequence(vol);
+  vol.centreOn({0.55, -0.25, 0.25});  // keeps most of the data, shifts every axis's ring offset
+  ASSERT_TRUE((vol.ringOffset().array() != 0).all()) << vol.ringOffset().transpose();
+  integrateSequence(vol);
+  RaycastOptions base = RaycastOptions::fromConfig(c);
+  struct View {
+    int width, height;
+    Eigen::Isometry3d T;
+  };
+  const double deg = M_PI / 180;
+  std::vector<View> views = {
+      {97, 73, lookingDown({-0.5, 0.05, 1.2}, 0.05, 0.9)},   // above the window, looking down
+      {160, 120, lookingDown({-0.9, -0.4, 0.45}, 0.4, 0.3)},  // inside the window, grazing
+      {128, 96, lookingDown({0.3, 0.1, 0.8}, -2.0, 1.2)},    // steep, other heading
+      {101, 77, lookingDown({-1.4, 0.6, 0.35}, -0.5, 0.05)},  // outside, nearly level: box sides, window edge
+  };
+  // Looking up from below the ground: back faces only.
+  Eigen::Isometry3d up = lookingDown({0.0, 0.0, -0.05}, 0.0, 0.0);
+  up.linear() = up.linear() * Eigen::AngleAxisd(-60 * deg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  views.push_back({90, 70, up});
+  int total_hits = 0;
+  for (int variant = 0; variant < 3; ++variant) {
+    RaycastOptions o = base;
+    if (variant == 1) o.min_observations = 1;
+    if (variant == 2) o.min_weight = 3.0, o.unknown_step_m = 0.013;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      const PinholeCamera cam = PinholeCamera::fromFov(views[v].width, views[v].height, 80.0 * deg, 65.0 * deg);
+      RaycastImages scalar, simd;
+      o.simd = false;
+      raycast(vol, cam, views[v].T, o, scalar);
+      o.simd = true;
+      raycast(vol, cam, views[v].T, o, simd);
+      int hits = 0, differing = 0;
+      for (std::size_t k = 0; k < scalar.depth_m.size(); ++k) {
+        hits += scalar.depth_m[k] > 0;
+        const bool same = std::memcmp(&scalar.depth_m[k], &simd.depth_m[k], sizeof(float)) == 0 &&
+                          std::memcmp(scalar.vertex_world[k].data(), simd.vertex_world[k].data(), 3 * sizeof(float)) == 0 &&
+                          std::memcmp(scalar.normal_world[k].data(), simd.normal_world[k].data(), 3 * sizeof(float)) == 0;
+        if (!same && differing < 3)
+          ADD_FAILURE() << "variant " << variant << " view " << v << " pixel " << k << ": depth " << scalar.depth_m[k] << " vs " << simd.depth_m[k];
+        differing += !same;
+      }
+      EXPECT_EQ(differing, 0) << "variant " << variant << " view " << v;
+      if (v < 3) {
+        EXPECT_GT(hits, int(scalar.depth_m.size() / 3)) << "variant " << variant << " view " << v;
+      }
+      total_hits += hits;
+    }
+  }
+  EXPECT_GT(total_hits, 50000);
+}
+
 }  // namespace simd_test
 }  // namespace footfall::fusion

@@ -20,6 +20,8 @@ struct RaycastOptions {
   /// Step through voxels that fail the gates: half the truncation band, so that the + side of
   /// any gated surface (at least one band thick) is still sampled.
   double unknown_step_m = 0.02;
+  /// March eight rays per AVX2 register where the CPU has it (the same images bit for bit).
+  bool simd = true;
 
   static RaycastOptions fromConfig(const FusionConfig& config);
 };

@@ -191,6 +191,14 @@ class TsdfVolume {
   };
   const AxisAddressing& axisAddressing() const { return axis_addressing_; }
   const Voxel* voxelData() const { return voxels_.data(); }
+  /// Storage slot of the window's min corner block per axis (storage block index per axis =
+  /// (window-relative block + ring offset) mod blocks per axis).
+  Eigen::Vector3i ringOffset() const { return ring_offset_; }
+  /// Per storage block, the minimum SDF (storageBlockMinSdf), densely.
+  const float* blockMinSdfData() const { return block_min_sdf_.data(); }
+  /// SuperblockState per window-relative superblock, x fastest, with three bytes of padding at
+  /// the end (so that 32-bit gathers may read any entry).
+  const std::uint8_t* superblockStateData() const { return super_state_.data(); }
   const Voxel* blockData(int storage_block) const { return voxels_.data() + std::size_t(storage_block) * kBlockVoxels; }
   bool storageBlockHasData(int storage_block) const { return block_has_data_[storage_block] != 0; }
   float storageBlockMinSdf(int storage_block) const { return block_min_sdf_[storage_block]; }
