@@ -46,6 +46,12 @@ struct MarchLanes {
 /// and t (SDF hit_sdf), the crossing's refinement left to the caller. Returns the finished lanes
 /// as a bit mask and their crossings in `crossings`. Only call when cpuHasAvx2().
 unsigned marchLanesAvx2(const MarchVolume& volume, MarchLanes& lanes, int max_steps, unsigned& crossings);
+
+/// The raycast's normal gradient (central differences of the trilinear SDF, MarchGrid::gradient)
+/// at the window-relative points of the lanes set in `lanes` (arrays of eight). Returns the lanes
+/// whose neighbourhood is inside the window and passes the gates; their gradients are written.
+unsigned gradientsAvx2(const MarchVolume& volume, const float* px, const float* py, const float* pz, unsigned lanes, float* grad_x,
+                       float* grad_y, float* grad_z);
 #endif
 
 }  // namespace footfall::fusion::detail

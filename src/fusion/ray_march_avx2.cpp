@@ -25,6 +25,15 @@ FF_AVX2 inline __m256i asInt(__m256 m) { return _mm256_castps_si256(m); }
 FF_AVX2 inline __m256 andNot(__m256 a, __m256 not_b) { return _mm256_andnot_ps(not_b, a); }  ///< a & !b
 FF_AVX2 inline __m256 select(__m256 mask, __m256 if_true, __m256 if_false) { return _mm256_blendv_ps(if_false, if_true, mask); }
 
+/// Words 0, 2, 4, ... of the sixteen in a, b, in order (the first halves of eight 64-bit elements).
+FF_AVX2 inline __m256 evenLanes(__m256 a, __m256 b) {
+  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
+}
+/// Words 1, 3, 5, ... (the second halves).
+FF_AVX2 inline __m256 oddLanes(__m256 a, __m256 b) {
+  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
+}
+
 /// floorToInt per lane: truncation, minus one where that rounded up.
 FF_AVX2 inline __m256i floorInt(__m256 x) {
   const __m256i i = _mm256_cvttps_epi32(x);
@@ -95,12 +104,17 @@ struct Consts {
                             _mm256_slli_epi32(_mm256_and_si256(z, _mm256_set1_epi32(7)), 6));
   }
 
-  /// Gathers the SDF and the gate of voxels `index` in the lanes of `mask` (others: 0).
+  /// Gathers the SDF and the gate of voxels `index` in the lanes of `mask` (others: 0): each
+  /// voxel as one 64-bit element, four per gather, split into its two words afterwards.
   FF_AVX2 void gatherVoxel(__m256i index, __m256 mask, __m256& sdf, __m256i& gate) const {
-    const float* base_sdf = &v.voxels->sdf_m;
-    const int* base_gate = reinterpret_cast<const int*>(reinterpret_cast<const char*>(v.voxels) + offsetof(Voxel, weight_q));
-    sdf = _mm256_mask_i32gather_ps(_mm256_setzero_ps(), base_sdf, index, mask, sizeof(Voxel));
-    gate = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), base_gate, index, asInt(mask), sizeof(Voxel));
+    const double* base = reinterpret_cast<const double*>(v.voxels);
+    const __m256i m = asInt(mask);
+    const __m256d m_lo = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_castsi256_si128(m)));
+    const __m256d m_hi = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm256_extracti128_si256(m, 1)));
+    const __m256 lo = _mm256_castpd_ps(_mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, _mm256_castsi256_si128(index), m_lo, sizeof(Voxel)));
+    const __m256 hi = _mm256_castpd_ps(_mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, _mm256_extracti128_si256(index, 1), m_hi, sizeof(Voxel)));
+    sdf = evenLanes(lo, hi);
+    gate = asInt(oddLanes(lo, hi));
   }
 
   /// cellExit of raycast.cpp: where o + t d leaves cell c of size `size` (axes with infinite
@@ -278,6 +292,55 @@ FF_AVX2 unsigned marchLanesAvx2(const MarchVolume& vol, MarchLanes& L, int max_s
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.after_free), asInt(after_free));
   _mm256_store_ps(L.hit_sdf, hit_sdf);
   return finished;
+}
+
+FF_AVX2 unsigned gradientsAvx2(const MarchVolume& vol, const float* px, const float* py, const float* pz, unsigned lanes, float* grad_x,
+                               float* grad_y, float* grad_z) {
+  const Consts k(vol);
+  const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  const __m256 wanted = asMask(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(int(lanes)), lane_bit), lane_bit));
+  const __m256 half = _mm256_set1_ps(0.5f);
+  const __m256 fx = _mm256_sub_ps(_mm256_mul_ps(_mm256_loadu_ps(px), k.inv_vs), half);
+  const __m256 fy = _mm256_sub_ps(_mm256_mul_ps(_mm256_loadu_ps(py), k.inv_vs), half);
+  const __m256 fz = _mm256_sub_ps(_mm256_mul_ps(_mm256_loadu_ps(pz), k.inv_vs), half);
+  const __m256i ix = floorInt(fx), iy = floorInt(fy), iz = floorInt(fz);
+  const __m256i one = _mm256_set1_epi32(1), two = _mm256_set1_epi32(2);
+  // MarchGrid::gradient's bounds: ix - 1 and ix + 2 inside the window on every axis.
+  __m256 ok = _mm256_and_ps(wanted, _mm256_and_ps(_mm256_and_ps(inRange(_mm256_sub_epi32(ix, one), vol.nvx), inRange(_mm256_add_epi32(ix, two), vol.nvx)),
+                                                  _mm256_and_ps(inRange(_mm256_sub_epi32(iy, one), vol.nvy), inRange(_mm256_add_epi32(iy, two), vol.nvy))));
+  ok = _mm256_and_ps(ok, _mm256_and_ps(inRange(_mm256_sub_epi32(iz, one), vol.nvz), inRange(_mm256_add_epi32(iz, two), vol.nvz)));
+  if (_mm256_movemask_ps(ok) == 0) return 0;
+  __m256i x[4], y[4], z[4];
+  for (int i = 0; i < 4; ++i) {
+    const __m256i d = _mm256_set1_epi32(i - 1);
+    x[i] = k.partX(_mm256_add_epi32(ix, d)), y[i] = k.partY(_mm256_add_epi32(iy, d)), z[i] = k.partZ(_mm256_add_epi32(iz, d));
+  }
+  // f[l][j][i]: voxel (ix - 1 + i, iy - 1 + j, iz - 1 + l); the core 2 x 2 x 2 and three arms.
+  __m256 f[4][4][4];
+  const __m256 gather_mask = ok;
+  auto take = [&](int i, int j, int l) FF_AVX2 {
+    __m256i gate;
+    k.gatherVoxel(_mm256_add_epi32(_mm256_add_epi32(x[i], y[j]), z[l]), gather_mask, f[l][j][i], gate);
+    ok = _mm256_and_ps(ok, k.usable(gate));
+  };
+  for (int a = 1; a <= 2; ++a)
+    for (int b = 1; b <= 2; ++b) {
+      for (int i = 0; i < 4; ++i) take(i, a, b);
+      take(a, 0, b), take(a, 3, b), take(a, b, 0), take(a, b, 3);
+    }
+  __m256 dx[8], dy[8], dz[8];
+  for (int c = 0; c < 8; ++c) {
+    const int i = 1 + (c & 1), j = 1 + ((c >> 1) & 1), l = 1 + (c >> 2);
+    dx[c] = _mm256_sub_ps(f[l][j][i + 1], f[l][j][i - 1]);
+    dy[c] = _mm256_sub_ps(f[l][j + 1][i], f[l][j - 1][i]);
+    dz[c] = _mm256_sub_ps(f[l + 1][j][i], f[l - 1][j][i]);
+  }
+  const __m256 tx = _mm256_sub_ps(fx, _mm256_cvtepi32_ps(ix)), ty = _mm256_sub_ps(fy, _mm256_cvtepi32_ps(iy)),
+               tz = _mm256_sub_ps(fz, _mm256_cvtepi32_ps(iz));
+  _mm256_storeu_ps(grad_x, blend(dx, tx, ty, tz));
+  _mm256_storeu_ps(grad_y, blend(dy, tx, ty, tz));
+  _mm256_storeu_ps(grad_z, blend(dz, tx, ty, tz));
+  return static_cast<unsigned>(_mm256_movemask_ps(ok));
 }
 
 #undef FF_AVX2

@@ -255,27 +255,33 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     return true;
   };
 
-  // The surface between the + sample at r.prev_t and the - sample at r.t (SDF sdf): refined
-  // linearly, with its normal; written unless it faces away or its normal is undefined.
-  auto finishCrossing = [&](const Ray& r, float sdf) {
-    const Eigen::Vector3f& d = r.d;
+  // The surface between the + sample at r.prev_t and the - sample at r.t (SDF sdf): ray
+  // parameter refined linearly.
+  auto crossingParameter = [&](const Ray& r, float sdf) {
     float s_prev = r.prev_sdf;
     if (!r.prev_tri) {
-      const Eigen::Vector3f pp = o_rel + r.prev_t * d;
+      const Eigen::Vector3f pp = o_rel + r.prev_t * r.d;
       float sv;
       if (grid.sample(pp.x(), pp.y(), pp.z(), sv) && sv > 0) s_prev = sv;
     }
-    const float th = r.prev_t + (r.t - r.prev_t) * s_prev / (s_prev - sdf);
-    const Eigen::Vector3f ph = o_rel + th * d;
-    // Normal: central differences of the trilinear SDF (points into free space).
-    Eigen::Vector3f grad;
-    if (!grid.gradient(ph.x(), ph.y(), ph.z(), grad)) return;
+    return r.prev_t + (r.t - r.prev_t) * s_prev / (s_prev - sdf);
+  };
+  // Writes the surface at ray parameter th with SDF gradient grad unless it faces away or its
+  // normal is undefined.
+  auto writeSurface = [&](const Ray& r, float th, const Eigen::Vector3f& grad) {
     if (grad.norm() < 1e-9f) return;
-    const Eigen::Vector3f n = grad.normalized();
-    if (n.dot(d) >= 0) return;  // back face
+    const Eigen::Vector3f n = grad.normalized();  // points into free space
+    if (n.dot(r.d) >= 0) return;  // back face
     out.depth_m[r.idx] = static_cast<float>(th / r.ray_len);
     out.vertex_world[r.idx] = (origin + static_cast<double>(th) * r.dir).cast<float>();
     out.normal_world[r.idx] = n;
+  };
+  auto finishCrossing = [&](const Ray& r, float sdf) {
+    const float th = crossingParameter(r, sdf);
+    const Eigen::Vector3f ph = o_rel + th * r.d;
+    // Normal: central differences of the trilinear SDF.
+    Eigen::Vector3f grad;
+    if (grid.gradient(ph.x(), ph.y(), ph.z(), grad)) writeSurface(r, th, grad);
   };
 
   // One iteration of the march; false once the ray is finished (surface written, or none).
@@ -378,6 +384,21 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
   auto workSimd = [&](int) {
     detail::MarchLanes lanes;
     Ray rays[8];
+    // Crossings wait here until eight are found, then their normals are taken on eight lanes.
+    struct Crossings {
+      Ray ray[8];
+      float th[8];
+      alignas(32) float px[8], py[8], pz[8], gx[8], gy[8], gz[8];
+      int n = 0;
+    } crossings;
+    auto flushCrossings = [&] {
+      if (crossings.n == 0) return;
+      const unsigned ok = detail::gradientsAvx2(march_volume, crossings.px, crossings.py, crossings.pz, (1u << crossings.n) - 1, crossings.gx,
+                                                crossings.gy, crossings.gz);
+      for (int c = 0; c < crossings.n; ++c)
+        if (ok >> c & 1) writeSurface(crossings.ray[c], crossings.th[c], Eigen::Vector3f(crossings.gx[c], crossings.gy[c], crossings.gz[c]));
+      crossings.n = 0;
+    };
     auto load = [&](int k) {
       const Ray& r = rays[k];
       lanes.t[k] = r.t, lanes.t0[k] = r.t0, lanes.t1[k] = r.t1;
@@ -407,19 +428,25 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
       };
       for (int k = 0; k < 8; ++k) live += refill(k);
       while (live > 0) {
-        unsigned crossings = 0;
-        unsigned finished = detail::marchLanesAvx2(march_volume, lanes, 1 << 20, crossings);
+        unsigned crossed = 0;
+        unsigned finished = detail::marchLanesAvx2(march_volume, lanes, 1 << 20, crossed);
         for (; finished != 0; finished &= finished - 1) {
           const int k = __builtin_ctz(finished);
-          if (crossings >> k & 1) {
+          if (crossed >> k & 1) {
             Ray& r = rays[k];
             r.t = lanes.t[k], r.prev_t = lanes.prev_t[k], r.prev_sdf = lanes.prev_sdf[k], r.prev_tri = lanes.prev_tri[k] != 0;
-            finishCrossing(r, lanes.hit_sdf[k]);
+            const int c = crossings.n++;
+            crossings.ray[c] = r;
+            crossings.th[c] = crossingParameter(r, lanes.hit_sdf[k]);
+            const Eigen::Vector3f ph = o_rel + crossings.th[c] * r.d;
+            crossings.px[c] = ph.x(), crossings.py[c] = ph.y(), crossings.pz[c] = ph.z();
+            if (crossings.n == 8) flushCrossings();
           }
           live -= !refill(k);
         }
       }
     }
+    flushCrossings();
   };
   if (options.simd && detail::cpuHasAvx2()) {
     volume.workers().forEachWorker(workSimd);
