@@ -202,6 +202,10 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
   const Eigen::Vector3d data_box_hi = window_lo + (data_hi + Eigen::Vector3i::Ones()).cast<double>() * (kB * vs);
   const Eigen::Vector3f o_rel = (origin - window_lo).cast<float>();
   std::atomic<int> next_tile{0};
+  // Camera rays (x, y, 1) are separable: x per column, y per row.
+  std::vector<double> ray_x(camera.width), ray_y(camera.height);
+  for (int u = 0; u < camera.width; ++u) ray_x[u] = camera.ray(u, 0).x();
+  for (int v = 0; v < camera.height; ++v) ray_y[v] = camera.ray(0, v).y();
 
   // One ray's march, resumable: each call of step() does one iteration of the loop below, so a
   // tile's rays can be advanced in turn. A single ray is one long chain of dependent loads
@@ -224,7 +228,7 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     out.vertex_world[idx] = nan3;
     out.normal_world[idx] = nan3;
     if (!any_data) return false;
-    const Eigen::Vector3d ray_cam = camera.ray(u, v);
+    const Eigen::Vector3d ray_cam(ray_x[u], ray_y[v], 1.0);  // camera.ray(u, v)
     const double ray_len = ray_cam.norm();
     const Eigen::Vector3d dir = R * (ray_cam * (1.0 / ray_len));
     const Eigen::Vector3d inv_dir = dir.cwiseInverse();
