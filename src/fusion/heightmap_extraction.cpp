@@ -50,6 +50,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
   const int bx0 = cx0 / kB, bx1 = (cx1 - 1) / kB, by0 = cy0 / kB, by1 = (cy1 - 1) / kB;
   std::atomic<int> next{by0};
   column_blocks_.resize(std::size_t(volume.workers().threads()) * nbz);
+  column_free_.resize(column_blocks_.size());
 
   auto usableAt = [&](const Eigen::Vector3i& g) -> const Voxel* {
     const Voxel* v = volume.voxel(g);
@@ -61,6 +62,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
   // failing the gates, breaks the column), and the first + to - crossing is the top surface.
   auto work = [&](int worker) {
     const Voxel** data = column_blocks_.data() + std::size_t(worker) * nbz;
+    std::uint8_t* free = column_free_.data() + std::size_t(worker) * nbz;
     for (;;) {
       const int by = next.fetch_add(1, std::memory_order_relaxed);
       if (by > by1) break;
@@ -69,6 +71,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
         for (int bz = 0; bz < nbz; ++bz) {
           const int s = volume.storageBlockInWindow(ob.x() + bx, ob.y() + by, ob.z() + bz);
           data[bz] = volume.storageBlockHasData(s) ? volume.blockData(s) : nullptr;
+          free[bz] = data[bz] && volume.storageBlockMinSdf(s) > 0;
           any = any || data[bz];
         }
         if (!any) continue;
@@ -86,6 +89,12 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
                 continue;
               }
               const Voxel* column = data[bz] + ly * kB + lx;
+              if (free[bz]) {
+                // Free space only (every voxel with weight has SDF > 0): no crossing ends in
+                // this block, and the walk leaves it with its bottom voxel above.
+                above = TsdfVolume::usable(*column, min_q, min_obs) ? column : nullptr;
+                continue;
+              }
               for (int lz = kB - 1; lz >= 0; --lz) {
                 const Voxel* v = column + lz * kB * kB;
                 if (!TsdfVolume::usable(*v, min_q, min_obs)) {

@@ -64,6 +64,7 @@ class HeightmapExtractor {
   std::vector<int> obs_;
   std::vector<Eigen::Vector3f> normal_;
   std::vector<const Voxel*> column_blocks_;  ///< per worker: the blocks of one block column
+  std::vector<std::uint8_t> column_free_;     ///< per worker: which of them hold free space only
 };
 
 /// Convenience wrapper around HeightmapExtractor.
