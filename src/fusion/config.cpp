@@ -71,7 +71,7 @@ void FusionConfig::visitFields(ConfigVisitor& v) {
   v.field("min_observations", min_observations, "dynamic filter: minimum frames a voxel must be seen in");
   v.field("min_weight", min_weight, "minimum voxel weight for raycast, heightmap and mesh");
   v.field("threads", threads, "integration and raycast threads");
-  v.field("simd", simd, "use the AVX2 voxel kernels where the CPU has them (same results; false: portable code only)");
+  v.field("simd", simd, "use the AVX2 kernels of integration and raycast where the CPU has them (same results; false: portable code only)");
   v.field("window_ahead_m", window_ahead_m, "window centre ahead of the camera (horizontal)");
   v.field("window_height_offset_m", window_height_offset_m, "window centre height relative to the camera (fuse; the walking loop centres the window on the soles)");
   v.field("window_recenter_m", window_recenter_m, "move the window once its target drifts this far");

@@ -95,8 +95,8 @@ struct FusionConfig {
   int min_observations = 8;            ///< voxels seen fewer times are excluded from outputs
   double min_weight = 1.0;             ///< raycast / heightmap / mesh gate on the voxel weight
   int threads = 2;                     ///< integration and raycast threads
-  /// Use the AVX2 voxel kernels when the CPU has them (chosen at run time; the volume is bit for
-  /// bit the same as with the portable code, which `false` forces).
+  /// Use the AVX2 kernels of integration and raycast when the CPU has them (chosen at run time;
+  /// volume and images are bit for bit the same as with the portable code, which `false` forces).
   bool simd = true;
   /// Window placement: centred this far ahead of the camera (horizontal optical axis) and this far
   /// above it; moved in whole blocks once the target leaves the centre by window_recenter_m.
