@@ -37,16 +37,15 @@ int RaycastImages::validCount() const {
 
 namespace {
 
-/// Ray parameter interval [t0, t1] inside the box [lo, hi]; false if the ray misses. inv_d is
-/// 1 / d per axis (unused where d is 0 to 1e-12).
-bool clipToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& inv_d, const Eigen::Vector3d& lo,
-               const Eigen::Vector3d& hi, double& t0, double& t1) {
+/// Ray parameter interval [t0, t1] inside the box [lo, hi]; false if the ray misses.
+bool clipToBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double& t0,
+               double& t1) {
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-12) {
       if (o[a] < lo[a] || o[a] > hi[a]) return false;
       continue;
     }
-    double ta = (lo[a] - o[a]) * inv_d[a], tb = (hi[a] - o[a]) * inv_d[a];
+    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -230,12 +229,11 @@ void raycast(const TsdfVolume& volume, const PinholeCamera& camera, const Eigen:
     if (!any_data) return false;
     const Eigen::Vector3d ray_cam(ray_x[u], ray_y[v], 1.0);  // camera.ray(u, v)
     const double ray_len = ray_cam.norm();
-    const Eigen::Vector3d dir = R * (ray_cam * (1.0 / ray_len));
-    const Eigen::Vector3d inv_dir = dir.cwiseInverse();
+    const Eigen::Vector3d dir = R * (ray_cam / ray_len);
     double t0d = options.min_depth_m * ray_len, t1d = options.max_depth_m * ray_len;
-    if (!clipToBox(origin, dir, inv_dir, lo, hi, t0d, t1d)) return false;
+    if (!clipToBox(origin, dir, lo, hi, t0d, t1d)) return false;
     double t_data0 = t0d, t_data1 = t1d;
-    if (!clipToBox(origin, dir, inv_dir, data_box_lo, data_box_hi, t_data0, t_data1)) return false;
+    if (!clipToBox(origin, dir, data_box_lo, data_box_hi, t_data0, t_data1)) return false;
     r.dir = dir;
     r.ray_len = ray_len;
     r.idx = idx;
