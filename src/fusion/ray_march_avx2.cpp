@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstddef>
 
+#include "avx2_lanes.hpp"
+
 // Compiled for AVX2 without FMA, as the voxel kernels (voxel_row_avx2.cpp): the lanes must round
 // where the scalar march in raycast.cpp rounds. Each early return of the scalar step becomes a
 // lane mask here; the comments name the scalar step's cases.
@@ -24,15 +26,6 @@ FF_AVX2 inline __m256 asMask(__m256i m) { return _mm256_castsi256_ps(m); }
 FF_AVX2 inline __m256i asInt(__m256 m) { return _mm256_castps_si256(m); }
 FF_AVX2 inline __m256 andNot(__m256 a, __m256 not_b) { return _mm256_andnot_ps(not_b, a); }  ///< a & !b
 FF_AVX2 inline __m256 select(__m256 mask, __m256 if_true, __m256 if_false) { return _mm256_blendv_ps(if_false, if_true, mask); }
-
-/// Words 0, 2, 4, ... of the sixteen in a, b, in order (the first halves of eight 64-bit elements).
-FF_AVX2 inline __m256 evenLanes(__m256 a, __m256 b) {
-  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
-}
-/// Words 1, 3, 5, ... (the second halves).
-FF_AVX2 inline __m256 oddLanes(__m256 a, __m256 b) {
-  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
-}
 
 /// floorToInt per lane: truncation, minus one where that rounded up.
 FF_AVX2 inline __m256i floorInt(__m256 x) {

@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "avx2_lanes.hpp"
+
 // The project builds for baseline x86-64; only these functions are compiled for AVX2 (without
 // FMA: a fused multiply-add rounds once where the portable loop rounds twice, and the two paths
 // must agree bit for bit).
@@ -22,15 +24,6 @@ namespace {
 __attribute__((target("avx2"))) inline __m256 maskOf(__m256i m) { return _mm256_castsi256_ps(m); }
 
 __attribute__((target("avx2"))) inline bool none(__m256 m) { return _mm256_movemask_ps(m) == 0; }
-
-/// Words 0, 2, 4, ... of the sixteen in a, b (pairs of floats de-interleaved), in order.
-__attribute__((target("avx2"))) inline __m256 evenLanes(__m256 a, __m256 b) {
-  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
-}
-/// Words 1, 3, 5, ...
-__attribute__((target("avx2"))) inline __m256 oddLanes(__m256 a, __m256 b) {
-  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
-}
 
 /// The first half of a row's update: projection and the gathers of depth and sigma. Split from
 /// the rest so that two rows' gathers are in flight together (their latency is what a row costs).
