@@ -62,7 +62,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
   // failing the gates, breaks the column), and the first + to - crossing is the top surface.
   auto work = [&](int worker) {
     const Voxel** data = column_blocks_.data() + std::size_t(worker) * nbz;
-    std::uint8_t* free = column_free_.data() + std::size_t(worker) * nbz;
+    std::uint8_t* free_only = column_free_.data() + std::size_t(worker) * nbz;
     for (;;) {
       const int by = next.fetch_add(1, std::memory_order_relaxed);
       if (by > by1) break;
@@ -71,7 +71,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
         for (int bz = 0; bz < nbz; ++bz) {
           const int s = volume.storageBlockInWindow(ob.x() + bx, ob.y() + by, ob.z() + bz);
           data[bz] = volume.storageBlockHasData(s) ? volume.blockData(s) : nullptr;
-          free[bz] = data[bz] && volume.storageBlockMinSdf(s) > 0;
+          free_only[bz] = data[bz] && volume.storageBlockMinSdf(s) > 0;
           any = any || data[bz];
         }
         if (!any) continue;
@@ -89,7 +89,7 @@ void HeightmapExtractor::scanColumns(const TsdfVolume& volume, const HeightmapEx
                 continue;
               }
               const Voxel* column = data[bz] + ly * kB + lx;
-              if (free[bz]) {
+              if (free_only[bz]) {
                 // Free space only (every voxel with weight has SDF > 0): no crossing ends in
                 // this block, and the walk leaves it with its bottom voxel above.
                 above = TsdfVolume::usable(*column, min_q, min_obs) ? column : nullptr;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <limits>
 
 #include "footfall/core/error.hpp"
 #include "footfall/fusion/rim_limit.hpp"
@@ -49,9 +48,8 @@ TsdfVolume::TsdfVolume(const FusionConfig& config) : config_(config), voxel_size
   }
   origin_block_.setZero();
   ring_offset_.setZero();
-  if (double(blockCount()) * kBlockVoxels > double(std::numeric_limits<std::int32_t>::max()))
-    fail(ErrorCategory::Config, "fusion: a window of {}x{}x{} blocks holds more voxels than 32-bit indices address; use larger voxels or a smaller fusion.volume_size_m",
-         blocks_.x(), blocks_.y(), blocks_.z());
+  // FusionConfig::validate caps the window at 120 M voxels, so voxel indices fit the 32-bit
+  // axis tables (and the AVX2 gathers' 32-bit indices).
   updateAxisAddressing();
   voxels_.assign(std::size_t(blockCount()) * kBlockVoxels, Voxel{});
   block_has_data_.assign(blockCount(), 0);
